@@ -1,0 +1,22 @@
+"""gallopkit: galloping of stay cables with viscous dampers.
+
+Complex mode shapes, modal and plane coupling, aerodynamic coefficients and wind speed
+varying along the cable (the paper in ``shared/paper``; formulation in ``theory.md``).
+
+Top-level API: :func:`load_params`, :func:`cable_modes`, :func:`eigenvalues`,
+:func:`critical_wind_speed`, :func:`save`, :func:`open`.
+"""
+from .params import CASES, ParameterError, Params, load_params, parse_params
+from .modes import Modes, cable_modes, damper_modes, exact_wavenumbers, asymptotic_wavenumbers, optimal_coefficient
+from .system import CriticalSpeed, GallopingSystem, assemble, critical_wind_speed
+from .dataset import eigenvalues, save, open_dataset
+from .dataset import open_dataset as open  # noqa: A001 - gallopkit.open(path), as the API promises
+
+__version__ = "0.1.0"
+
+__all__ = [
+    "CASES", "ParameterError", "Params", "load_params", "parse_params",
+    "Modes", "cable_modes", "damper_modes", "exact_wavenumbers", "asymptotic_wavenumbers",
+    "optimal_coefficient", "CriticalSpeed", "GallopingSystem", "assemble", "critical_wind_speed",
+    "eigenvalues", "save", "open", "open_dataset", "__version__",
+]

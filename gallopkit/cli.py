@@ -1,0 +1,148 @@
+"""Command line: ``gallopkit modes | critical | eigenvalues | run``.
+
+Bad input exits with status 2 and one line on stderr naming the parameter, its value and
+what is allowed; no traceback.
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import sys
+
+from .params import ParameterError, load_params
+
+__all__ = ["main"]
+
+
+class _Parser(argparse.ArgumentParser):
+    def error(self, message):  # exit status 2, one line, no usage dump
+        self.exit(2, f"gallopkit: error: {message}\n")
+
+
+def _add_params(p):
+    p.add_argument("params", metavar="PARAMS", help="study parameter file (YAML), e.g. params/paper.yaml")
+    p.add_argument("--set", dest="overrides", action="append", default=[], metavar="KEY=VALUE",
+                   help="override a parameter, dotted keys and list indices: dampers.0.position=0.05")
+
+
+def _num(x):
+    if x is None:
+        return None
+    x = float(x)
+    return None if math.isnan(x) else x
+
+
+def _cmd_modes(args):
+    from .modes import cable_modes
+
+    params = load_params(args.params, args.overrides)
+    m = cable_modes(params, args.plane)
+    lam = m.eigenvalue
+    rows = []
+    for i in range(m.n_modes):
+        rows.append({
+            "n": int(m.n[i]),
+            "kind": str(m.kind[i]),
+            "eigenvalue_real": float(lam[i].real),
+            "eigenvalue_imag": float(lam[i].imag),
+            "frequency": float(m.frequency[i]),
+            "damping_ratio": float(m.damping_ratio[i]),
+        })
+    if args.json:
+        print(json.dumps(rows, indent=1))
+        return 0
+    d = params.damper(args.plane)
+    desc = "no damper" if d is None else f"damper at d/L = {d.position}, c = {m.coefficient:.6g} N s/m (eta = {m.eta:.4g})"
+    print(f"# {params.name}: {args.plane}-plane modes, {m.method} method, {desc}")
+    print(f"{'n':>4} {'kind':<16} {'Re lambda [1/s]':>16} {'Im lambda [1/s]':>16} {'f [Hz]':>10} {'zeta':>10}")
+    for r in rows:
+        print(f"{r['n']:>4} {r['kind']:<16} {r['eigenvalue_real']:>16.8g} {r['eigenvalue_imag']:>16.8g} "
+              f"{r['frequency']:>10.6f} {r['damping_ratio']:>10.6f}")
+    return 0
+
+
+def _cmd_critical(args):
+    from .system import critical_wind_speed, CASE_NAMES
+
+    params = load_params(args.params, args.overrides)
+    cases = args.case or list(params.analysis.cases)
+    out = {}
+    for c in cases:
+        if args.solver == "fe":
+            from .fe import critical_wind_speed_fe
+
+            out[c] = critical_wind_speed_fe(params, c, elements=args.elements).as_dict()
+        else:
+            out[c] = critical_wind_speed(params, c).as_dict()
+    if args.json:
+        print(json.dumps(out, indent=1))
+        return 0
+    print(f"# {params.name}: critical U(z_e) [m/s], {params.analysis.modal_method} modes, "
+          f"N = {params.analysis.n_modes} per plane, searched up to {params.analysis.wind_speed.stop} m/s")
+    for c, r in out.items():
+        name = CASE_NAMES.get(c, c)
+        if r["critical_wind_speed"] is None:
+            print(f"{c:<7} {name:<45} stable up to {r['searched_up_to']} m/s")
+            continue
+        flag = "  (quasi-steady doubtful: low reduced velocity)" if r["quasi_steady_doubtful"] else ""
+        print(f"{c:<7} {name:<45} {r['critical_wind_speed']:9.3f}  system mode {r['mode']}, "
+              f"{r['plane']}-plane n = {r['structural_mode']}, f = {r['frequency']:.4f} Hz, "
+              f"U/(f b) = {r['reduced_velocity']:.0f}{flag}")
+    return 0
+
+
+def _cmd_eigenvalues(args):
+    from .dataset import eigenvalues, save
+
+    params = load_params(args.params, args.overrides)
+    ds = eigenvalues(params, cases=args.case or None)
+    save(ds, args.output)
+    print(f"wrote {args.output}: {dict(ds.sizes)}")
+    return 0
+
+
+def build_parser():
+    p = _Parser(prog="gallopkit", description="Galloping of stay cables with viscous dampers.")
+    from . import __version__
+
+    p.add_argument("--version", action="version", version=f"gallopkit {__version__}")
+    sub = p.add_subparsers(dest="command", required=True, parser_class=_Parser)
+
+    m = sub.add_parser("modes", help="complex modes of one cable plane")
+    _add_params(m)
+    m.add_argument("--plane", choices=("x", "y"), default="y")
+    m.add_argument("--json", action="store_true", help="print a JSON list only")
+    m.set_defaults(func=_cmd_modes)
+
+    c = sub.add_parser("critical", help="critical wind speeds of the cases")
+    _add_params(c)
+    c.add_argument("--case", action="append", metavar="C", help="a case (repeatable); default the file's cases")
+    c.add_argument("--solver", choices=("modal", "fe"), default="modal")
+    c.add_argument("--elements", type=int, default=None, help="FE solver: elements (default: convergence study)")
+    c.add_argument("--json", action="store_true", help="print a JSON object keyed by case only")
+    c.set_defaults(func=_cmd_critical)
+
+    e = sub.add_parser("eigenvalues", help="write the eigenvalue dataset (netCDF)")
+    _add_params(e)
+    e.add_argument("--case", action="append", metavar="C")
+    e.add_argument("-o", "--output", required=True, metavar="FILE.nc")
+    e.set_defaults(func=_cmd_eigenvalues)
+    return p
+
+
+def main(argv=None) -> int:
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    try:
+        return int(args.func(args) or 0)
+    except ParameterError as exc:
+        print(f"gallopkit: error: {exc}", file=sys.stderr)
+        return 2
+    except (ValueError, OSError) as exc:
+        print(f"gallopkit: error: {exc}", file=sys.stderr)
+        return 2
+
+
+if __name__ == "__main__":  # pragma: no cover
+    sys.exit(main())

@@ -1,0 +1,694 @@
+r"""Free vibration of a taut cable with a viscous damper: complex modes (theory.md sections 2-3).
+
+Conventions (theory.md section 1): time dependence :math:`e^{\lambda t}`, a mode's
+eigenvalue is :math:`\lambda = \omega(-\zeta + i\sqrt{1-\zeta^2})` (Eq. 11), so
+:math:`\omega = |\lambda|` [rad/s], :math:`\zeta = -\mathrm{Re}\,\lambda/|\lambda|` and the
+damped frequency is :math:`\mathrm{Im}\,\lambda / 2\pi` [Hz]. The complex wave number
+:math:`\beta` gives :math:`\lambda = i \beta c_s` with :math:`c_s = \sqrt{T/m}`. Internally
+the non-dimensional :math:`\theta = \beta L` is used, with :math:`a = d/L` and
+:math:`\eta = c/\sqrt{T m}`.
+
+Frequency equation (from the jump condition, Eq. 3). Writing
+:math:`E_1 = e^{2 i a \theta}`, :math:`E_2 = e^{2 i (1-a) \theta}`, :math:`E = E_1 E_2`,
+
+.. math:: \sin\theta + i\eta \sin(a\theta)\sin((1-a)\theta)
+          = -\frac{e^{-i\theta}}{4i}\,\bigl[2(1-E) - \eta (1-E_1)(1-E_2)\bigr] = 0 .
+
+The bracket :math:`F(\theta)` is entire and bounded for :math:`\mathrm{Im}\,\theta \ge 0`,
+where every root lies (the cable-damper system is dissipative), so it is the form solved
+here: no overflow for heavily damped roots. (Derivation: substitute
+:math:`\sin w = e^{-iw}(e^{2iw}-1)/(2i)` into each sine.)
+
+Exact roots are found by continuation in the damper coefficient (see
+:func:`exact_wavenumbers`); the asymptotic roots are Eq. (13) (Krenk 2000).
+
+References
+----------
+.. [1] Krenk, S. (2000). Vibrations of a taut cable with an external damper.
+   J. Appl. Mech. 67(4), 772-776.
+.. [2] The paper in ``shared/paper`` (galloping of a stay cable with an attached viscous
+   damper), Eqs. (1)-(13) and Appendix Eqs. (A.1)-(A.15).
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+from numpy.polynomial.legendre import leggauss
+
+__all__ = [
+    "Modes",
+    "frequency_equation",
+    "exact_wavenumbers",
+    "asymptotic_wavenumbers",
+    "non_oscillatory_wavenumber",
+    "optimal_coefficient",
+    "damper_modes",
+    "cable_modes",
+    "string_modes",
+    "mode_shapes",
+    "quadrature",
+    "RootFindingError",
+]
+
+
+class RootFindingError(RuntimeError):
+    """The exact roots could not be resolved (should not happen for valid inputs)."""
+
+
+# ---------------------------------------------------------------------------------------
+# Frequency equation
+def _exps(theta, a):
+    e1 = np.exp(2j * a * theta)
+    e2 = np.exp(2j * (1.0 - a) * theta)
+    return e1, e2
+
+
+def frequency_equation(theta, a, eta):
+    r"""Pole-free, overflow-free frequency equation :math:`F(\theta)` (module docstring).
+
+    Parameters
+    ----------
+    theta : complex array_like
+        Non-dimensional wave number :math:`\beta L`.
+    a : float
+        Damper position d/L, 0 < a < 1.
+    eta : float
+        Non-dimensional damper coefficient :math:`c/\sqrt{Tm}`.
+
+    Returns
+    -------
+    complex ndarray
+        :math:`F = 2(1-E) - \eta(1-E_1)(1-E_2)`; zero at every root of
+        :math:`\cot(\beta d) + \cot(\beta(L-d)) = -i\eta` and at the undamped modes with a
+        node at the damper.
+    """
+    theta = np.asarray(theta, dtype=complex)
+    e1, e2 = _exps(theta, a)
+    return 2.0 * (1.0 - e1 * e2) - eta * (1.0 - e1) * (1.0 - e2)
+
+
+def _F_and_derivs(theta, a, eta, s=None):
+    """F, dF/dtheta and dF/d(parameter) in the eta form, or the s = 1/eta form if s is given."""
+    e1, e2 = _exps(theta, a)
+    e = e1 * e2
+    one_e = 1.0 - e
+    prod = (1.0 - e1) * (1.0 - e2)
+    dprod = -(2j * a * e1 * (1.0 - e2) + 2j * (1.0 - a) * e2 * (1.0 - e1))
+    if s is None:
+        f = 2.0 * one_e - eta * prod
+        df = -4j * e - eta * dprod
+        dpar = -prod
+    else:
+        # s F / eta ... written as G(theta, s) = 2 s (1 - E) - (1-E1)(1-E2)
+        f = 2.0 * s * one_e - prod
+        df = -4j * s * e - dprod
+        dpar = 2.0 * one_e
+    return f, df, dpar
+
+
+def _newton(theta, a, par, form, max_iter=12, tol=1e-14):
+    """Vectorised Newton on F(theta; par) = 0 (form 'eta' or 's'). Returns (theta, converged, iterations)."""
+    theta = theta.copy()
+    conv = np.zeros(theta.shape, dtype=bool)
+    iters = np.zeros(theta.shape, dtype=int)
+    for _ in range(max_iter):
+        todo = ~conv
+        if not todo.any():
+            break
+        th = theta[todo]
+        if form == "eta":
+            f, df, _ = _F_and_derivs(th, a, par[todo])
+        else:
+            f, df, _ = _F_and_derivs(th, a, None, s=par[todo])
+        step = f / df
+        th_new = th - step
+        theta[todo] = th_new
+        iters[todo] += 1
+        # converged: a negligible step, or a residual at the rounding level of F's terms
+        # (near eta = 2 the roots are ill-conditioned and steps stall above 1e-14)
+        scale = 2.0 + 2.0 * np.abs(par[todo]) if form == "eta" else 2.0 + 2.0 * np.abs(par[todo])
+        conv[todo] = (np.abs(step) <= tol * np.maximum(1.0, np.abs(th_new))) | (
+            (np.abs(f) <= 8 * np.finfo(float).eps * scale) & (np.abs(step) <= 1e-9 * np.maximum(1.0, np.abs(th_new))))
+    return theta, conv, iters
+
+
+def _continue(theta0, p0, p1, a, form, detour=0.3):
+    """Adaptive predictor-corrector continuation of roots from parameter p0 to p1.
+
+    form = 'eta': F(theta; eta = p); form = 's': G(theta; s = p), s = 1/eta.
+    The parameter runs along the complex arc p(t) = p0 + (p1 - p0)(t + i*detour*t(1-t)),
+    0 <= t <= 1, which avoids the branch points (double roots) that symmetric damper
+    positions place exactly on the real axis (e.g. a = 1/3 at eta = sqrt(3)); the roots
+    at the real end point are the same whatever the path. Each branch carries its own t
+    and step. A step is accepted when Newton converges within a few iterations and the
+    corrector lands close to the tangent predictor (so a branch cannot jump onto a
+    neighbour); otherwise the step is quartered.
+    """
+    theta = np.asarray(theta0, dtype=complex).copy()
+    nb = theta.size
+    dp = complex(p1 - p0)
+
+    def par(t):
+        return p0 + dp * (t + 1j * detour * t * (1.0 - t))
+
+    t = np.zeros(nb)
+    h = np.full(nb, 1.0 / 8.0)
+    done = np.zeros(nb, dtype=bool)
+    for _ in range(20000):
+        act = ~done
+        if not act.any():
+            break
+        th = theta[act]
+        tt = t[act]
+        tn = np.minimum(tt + h[act], 1.0)
+        pt = par(tt)
+        if form == "eta":
+            f, df, dpar = _F_and_derivs(th, a, pt)
+        else:
+            f, df, dpar = _F_and_derivs(th, a, None, s=pt)
+        dpdt = dp * (1.0 + 1j * detour * (1.0 - 2.0 * tt))
+        pred = th - dpar / df * dpdt * (tn - tt)
+        corr, conv, iters = _newton(pred, a, par(tn), form, max_iter=6)
+        move = np.abs(pred - th)
+        err = np.abs(corr - pred)
+        ok = conv & (iters <= 5) & (err <= 0.05 * move + 1e-12 * np.maximum(1.0, np.abs(th)))
+        # also refuse large moves in one step (the local root spacing is ~ pi)
+        ok &= np.abs(corr - th) <= 0.5
+        idx = np.flatnonzero(act)
+        acc = idx[ok]
+        rej = idx[~ok]
+        theta[acc] = corr[ok]
+        t[acc] = tn[ok]
+        h[acc] = np.minimum(h[acc] * 1.6, 0.5)
+        h[rej] *= 0.25
+        if (h[rej] < 1e-13).any():
+            raise RootFindingError("continuation step became too small: roots could not be separated")
+        done = t >= 1.0
+    else:  # pragma: no cover - the loop always ends well before
+        raise RootFindingError("continuation did not finish")
+    return theta
+
+
+def _poles(a, count):
+    """The first `count` pinned-cable wave numbers k pi/a and k pi/(1-a), sorted, with kind."""
+    k1 = np.arange(1, int(count * a) + count + 2)
+    k2 = np.arange(1, int(count * (1 - a)) + count + 2)
+    p = np.concatenate([k1 * np.pi / a, k2 * np.pi / (1.0 - a)])
+    kind = np.concatenate([np.zeros(k1.size, int), np.ones(k2.size, int)])
+    order = np.argsort(p, kind="stable")
+    return p[order][:count], kind[order][:count]
+
+
+def _pinned_start(a, count, s0):
+    """Starting roots of G(theta; s0) = 0 near the poles, for small s0 = 1/eta.
+
+    Near an isolated pole p of the short (long) segment, theta ~ p + i s/a (p + i s/(1-a)).
+    Two poles closer than the interaction range (a near-node at the damper) are solved
+    together from the local quadratic a(1-a)u^2 - (a(1-a)delta + i s)u + i s (1-a) delta = 0,
+    u = theta - p1, delta = p2 - p1 (derived by expanding the exponentials to first order).
+    """
+    p, kind = _poles(a, count + 1)
+    r = np.where(kind == 0, 1.0 / a, 1.0 / (1.0 - a))
+    theta = p + 1j * s0 * r
+    reach = 1e3 * s0 * (1.0 / a + 1.0 / (1.0 - a))
+    i = 0
+    while i < count:
+        if i + 1 < p.size and (p[i + 1] - p[i]) < reach and kind[i] != kind[i + 1]:
+            # orient so that p1 is the short-segment pole
+            if kind[i] == 0:
+                p1, p2 = p[i], p[i + 1]
+            else:
+                p1, p2 = p[i + 1], p[i]
+            delta = p2 - p1
+            A = a * (1 - a)
+            B = A * delta + 1j * s0
+            C = 1j * s0 * (1 - a) * delta
+            disc = np.sqrt(B * B - 4 * A * C)
+            u = np.array([(B - disc) / (2 * A), (B + disc) / (2 * A)])
+            roots = np.sort_complex(p1 + u)
+            theta[i], theta[i + 1] = roots[0], roots[1]
+            i += 2
+        else:
+            i += 1
+    return theta[:count]
+
+
+def exact_wavenumbers(a: float, eta: float, n_modes: int):
+    r"""Every root of the exact frequency equation, in frequency order.
+
+    Parameters
+    ----------
+    a : float
+        Damper position d/L, 0 < a < 1.
+    eta : float
+        Non-dimensional damper coefficient :math:`\eta = c/\sqrt{Tm} \ge 0`.
+    n_modes : int
+        Number of oscillatory roots wanted.
+
+    Returns
+    -------
+    theta : complex ndarray, shape (n_modes,)
+        :math:`\beta_n L` with Re increasing (frequency order), Im >= 0.
+    gamma_L : float or None
+        :math:`\gamma L` of the non-oscillatory root :math:`\beta = i\gamma` when
+        :math:`\eta > 2`, else None (see :func:`non_oscillatory_wavenumber`).
+
+    Notes
+    -----
+    Continuation: for :math:`\eta \le 2` each root is followed from the taut-string root
+    :math:`n\pi` at :math:`\eta = 0`; for :math:`\eta > 2` from the pinned-cable roots
+    :math:`k\pi/a`, :math:`k\pi/(1-a)` at :math:`\eta = \infty` in :math:`s = 1/\eta`.
+    :math:`\eta = 2` separates the two because a family of roots has
+    :math:`\mathrm{Im}\,\theta \to \infty` there (:math:`E_1 \to 1 - 2/\eta`, from the
+    large-Im expansion of F), so no path through it exists. Undamped modes with a node at
+    the damper (:math:`n a` an integer) are roots for every :math:`\eta`.
+    After continuation the roots are checked distinct; extra branches beyond `n_modes`
+    are followed so that the lowest `n_modes` in frequency are complete.
+    """
+    if not (0.0 < a < 1.0):
+        raise ValueError(f"damper position a = d/L = {a} must lie strictly between 0 and 1")
+    if not (eta >= 0.0 and math.isfinite(eta)):
+        raise ValueError(f"eta = c/sqrt(Tm) = {eta} must be a finite number >= 0")
+    if n_modes < 1:
+        raise ValueError(f"n_modes = {n_modes} must be >= 1")
+    m = n_modes + 4 + n_modes // 5
+    if eta == 0.0:
+        theta = np.pi * np.arange(1, m + 1).astype(complex)
+    elif eta <= 2.0:
+        theta0 = np.pi * np.arange(1, m + 1).astype(complex)
+        theta = _continue(theta0, 0.0, eta, a, "eta")
+    else:
+        s_t = 1.0 / eta
+        s0 = min(s_t, 1e-9)
+        theta0 = _pinned_start(a, m, s0)
+        theta0, conv, _ = _newton(theta0, a, np.full(m, s0), "s")
+        theta = theta0 if s0 == s_t else _continue(theta0, s0, s_t, a, "s")
+    theta = _polish(theta, a, eta)
+    theta = _frequency_order(theta)
+    _check_distinct(theta, a, eta)
+    gamma = non_oscillatory_wavenumber(a, eta) if eta > 2.0 else None
+    return theta[:n_modes], gamma
+
+
+def _frequency_order(theta):
+    """Sort by frequency (Re theta); equal frequencies (to 1e-10) by damping (Im theta)."""
+    key = np.round(theta.real / np.pi, 10)
+    return theta[np.lexsort((theta.imag, key))]
+
+
+def _polish(theta, a, eta):
+    """Final Newton on the eta form at the target, and Im >= 0 clean-up of roundoff."""
+    theta, conv, _ = _newton(theta, a, np.full(theta.size, float(eta)), "eta", max_iter=8)
+    if not conv.all():
+        bad = theta[~conv]
+        raise RootFindingError(f"Newton did not converge at theta = {bad[:3]} (a = {a}, eta = {eta})")
+    # undamped roots (nodes at the damper, or eta = 0) are real: remove roundoff noise
+    theta = np.where(np.abs(theta.imag) < 1e-12 * np.abs(theta), theta.real + 0j, theta)
+    if (theta.imag < 0).any():
+        raise RootFindingError(f"root with Im(theta) < 0 found (a = {a}, eta = {eta}): {theta[theta.imag < 0][:3]}")
+    return theta
+
+
+def _check_distinct(theta, a, eta):
+    d = np.abs(theta[:, None] - theta[None, :])
+    np.fill_diagonal(d, np.inf)
+    if (d < 1e-7 * np.maximum(1.0, np.abs(theta))[:, None]).any():
+        raise RootFindingError(f"duplicate roots after continuation (a = {a}, eta = {eta})")
+
+
+def non_oscillatory_wavenumber(a: float, eta: float) -> float | None:
+    r"""The real, non-oscillatory root :math:`\beta = i\gamma` for :math:`\eta > 2`.
+
+    Solves :math:`\sinh(\gamma L) = \eta \sinh(\gamma d)\sinh(\gamma(L-d))` (theory.md
+    section 2) for :math:`\Gamma = \gamma L > 0`, written overflow-free as
+    :math:`\eta\,[\coth\Gamma - \cosh((1-2a)\Gamma)/\sinh\Gamma]/2 = 1`
+    (product-to-sum identity). The left side rises from 0 to :math:`\eta/2`, so the root
+    exists and is unique exactly when :math:`\eta > 2`. Returns None otherwise.
+    """
+    if eta <= 2.0:
+        return None
+    b = 1.0 - 2.0 * a
+
+    def h(G):
+        em = math.exp(-2.0 * G)
+        coth = (1.0 + em) / (1.0 - em)
+        ratio = (math.exp((b - 1.0) * G) + math.exp((-b - 1.0) * G)) / (1.0 - em)
+        return 0.5 * eta * (coth - ratio) - 1.0
+
+    lo, hi = 1e-12, 1.0
+    while h(hi) < 0.0:
+        lo, hi = hi, hi * 2.0
+        if hi > 1e8:  # pragma: no cover - eta > 2 guarantees a sign change
+            raise RootFindingError(f"no non-oscillatory root found (a = {a}, eta = {eta})")
+    from scipy.optimize import brentq
+
+    return float(brentq(h, lo, hi, xtol=1e-15, rtol=4 * np.finfo(float).eps, maxiter=200))
+
+
+def asymptotic_wavenumbers(a: float, eta: float, n_modes: int) -> np.ndarray:
+    r"""Eq. (13), Krenk's asymptotic roots for :math:`d \ll L`:
+    :math:`\beta_n L \approx n\pi[1 + a\, i\kappa_n/(1 + i\kappa_n)]`,
+    :math:`\kappa_n = \eta n \pi a`.
+    """
+    n = np.arange(1, n_modes + 1)
+    kappa = eta * n * np.pi * a
+    return n * np.pi * (1.0 + a * 1j * kappa / (1.0 + 1j * kappa))
+
+
+def optimal_coefficient(tension: float, mass_per_length: float, length: float,
+                        position: float, tuned_mode: int = 1) -> float:
+    r"""Krenk's optimum for mode n: :math:`\kappa_n = 1`, :math:`c = \sqrt{Tm}\,L/(n\pi d)` [N s/m].
+
+    With it Eq. (42) gives :math:`\zeta_{opt} \approx d/(2L)` (asymptotically).
+    """
+    return math.sqrt(tension * mass_per_length) / (tuned_mode * math.pi * position)
+
+
+# ---------------------------------------------------------------------------------------
+# Mode shapes and quadrature
+def _sin_ratio(w1, w2):
+    """sin(w1)/sin(w2) for Im w >= 0, overflow-free: e^{-i(w1-w2)} (1-e^{2iw1})/(1-e^{2iw2})."""
+    return np.exp(-1j * (w1 - w2)) * (1.0 - np.exp(2j * w1)) / (1.0 - np.exp(2j * w2))
+
+
+def mode_shapes(zeta, theta, a, node=None):
+    r"""Mode shapes of Eqs. (4)-(5), unity at the damper, at stations :math:`\zeta = z/L`.
+
+    .. math:: \varphi(z) = \frac{\sin\beta z}{\sin\beta d}\ (z \le d), \qquad
+              \varphi(z) = \frac{\sin\beta (L-z)}{\sin\beta (L-d)}\ (z \ge d)
+
+    With no damper (`a` None) the shapes are :math:`\sin(\theta z/L)`. A mode with a node at
+    the damper (`node` True) cannot be unity there; it is the taut-string sine.
+
+    Parameters
+    ----------
+    zeta : array_like, shape (n_points,)
+    theta : complex array_like, shape (n_modes,)
+    a : float or None
+    node : bool array_like, shape (n_modes,), optional
+
+    Returns
+    -------
+    complex ndarray, shape (n_points, n_modes)
+    """
+    zeta = np.asarray(zeta, dtype=float)[:, None]
+    theta = np.asarray(theta, dtype=complex)[None, :]
+    if a is None:
+        return np.sin(theta * zeta)
+    left = zeta <= a
+    with np.errstate(all="ignore"):
+        phi_l = _sin_ratio(theta * zeta, theta * a)
+        phi_r = _sin_ratio(theta * (1.0 - zeta), theta * (1.0 - a))
+    phi = np.where(left, phi_l, phi_r)
+    if node is not None and np.any(node):
+        node = np.asarray(node, bool)
+        phi[:, node] = np.sin(theta[:, node].real * zeta)
+    return phi
+
+
+def quadrature(breaks, kmax: float, points_per_panel: int = 10):
+    """Composite Gauss-Legendre rule on [0, 1] in zeta = z/L, split at `breaks`.
+
+    Each segment gets panels no longer than one half-wave of the fastest variation
+    ``|theta| <= kmax`` (shapes and their products), so integrals of products of modes and
+    smooth profiles are accurate to near machine precision.
+
+    Returns
+    -------
+    nodes, weights : ndarray, shape (n_points,)
+    """
+    pts = sorted({0.0, 1.0, *[float(b) for b in breaks if b is not None]})
+    x, w = leggauss(points_per_panel)
+    nodes, weights = [], []
+    for lo, hi in zip(pts[:-1], pts[1:]):
+        n_pan = max(1, int(math.ceil(2.0 * kmax * (hi - lo) / math.pi)))
+        edges = np.linspace(lo, hi, n_pan + 1)
+        half = 0.5 * np.diff(edges)
+        mid = 0.5 * (edges[1:] + edges[:-1])
+        nodes.append((mid[:, None] + half[:, None] * x[None, :]).ravel())
+        weights.append((half[:, None] * w[None, :]).ravel())
+    return np.concatenate(nodes), np.concatenate(weights)
+
+
+# ---------------------------------------------------------------------------------------
+@dataclass(frozen=True)
+class Modes:
+    r"""The modal basis of one cable plane (theory.md sections 2-3).
+
+    Attributes
+    ----------
+    plane : str
+        'x' or 'y'.
+    length, tension, mass_per_length : float
+        L [m], T [N], m [kg/m].
+    position : float or None
+        Damper position a = d/L, None without a damper.
+    coefficient : float
+        Damper coefficient c [N s/m] (0 without a damper).
+    method : str
+        'exact', 'asymptotic' or 'string' (no damper).
+    n : int ndarray, shape (n_modes,)
+        Mode number, 1..N for the oscillatory modes in frequency order, 0 for the
+        non-oscillatory mode (last, exact method with eta > 2 only).
+    theta : complex ndarray, shape (n_modes,)
+        :math:`\beta L`; :math:`i\gamma L` for the non-oscillatory mode.
+    node_at_damper : bool ndarray, shape (n_modes,)
+        Undamped modes with a node at the damper (shapes are sines there).
+    structural_damping_ratio : float
+        Inherent damping added classically to every oscillatory mode.
+    """
+
+    plane: str
+    length: float
+    tension: float
+    mass_per_length: float
+    position: float | None
+    coefficient: float
+    method: str
+    n: np.ndarray
+    theta: np.ndarray
+    node_at_damper: np.ndarray
+    structural_damping_ratio: float = 0.0
+    _cache: dict = field(default_factory=dict, repr=False, compare=False)
+
+    # --- scalars --------------------------------------------------------------------
+    @property
+    def wave_speed(self) -> float:
+        return math.sqrt(self.tension / self.mass_per_length)
+
+    @property
+    def eta(self) -> float:
+        """Non-dimensional damper coefficient c/sqrt(Tm)."""
+        return self.coefficient / math.sqrt(self.tension * self.mass_per_length)
+
+    @property
+    def n_modes(self) -> int:
+        return int(self.n.size)
+
+    @property
+    def oscillatory(self) -> np.ndarray:
+        """True for the oscillatory modes (complex-conjugate pairs)."""
+        return self.n > 0
+
+    @property
+    def kind(self) -> np.ndarray:
+        return np.where(self.oscillatory, "oscillatory", "non-oscillatory")
+
+    # --- eigenvalues ----------------------------------------------------------------
+    @property
+    def damper_eigenvalue(self) -> np.ndarray:
+        r"""Eigenvalues without inherent damping, :math:`\lambda = i\theta c_s/L` [1/s]."""
+        return 1j * self.theta * self.wave_speed / self.length
+
+    @property
+    def eigenvalue(self) -> np.ndarray:
+        r"""Eigenvalues with the inherent damping ratio added to each oscillatory mode.
+
+        :math:`\omega = |\lambda|` is kept and :math:`\zeta \to \zeta + \zeta_s`
+        (classical modal damping, Eq. 11); the non-oscillatory mode is left as it is.
+        """
+        lam = self.damper_eigenvalue
+        zs = self.structural_damping_ratio
+        if zs == 0.0:
+            return lam
+        w = np.abs(lam)
+        zeta = -lam.real / w + zs
+        if np.any(zeta[self.oscillatory] >= 1.0):
+            raise ValueError(
+                f"cable.structural_damping_ratio = {zs} makes a mode overdamped "
+                f"(damper damping ratio {np.max(-lam.real / w):.3f} + {zs} >= 1)")
+        new = w * (-zeta + 1j * np.sqrt(np.clip(1.0 - zeta**2, 0.0, None)))
+        return np.where(self.oscillatory, new, lam)
+
+    @property
+    def angular_frequency(self) -> np.ndarray:
+        """omega = |lambda| [rad/s]."""
+        return np.abs(self.eigenvalue)
+
+    @property
+    def frequency(self) -> np.ndarray:
+        """Damped frequency Im(lambda)/2pi [Hz]."""
+        return self.eigenvalue.imag / (2.0 * math.pi)
+
+    @property
+    def damping_ratio(self) -> np.ndarray:
+        """zeta = -Re(lambda)/|lambda| [-]."""
+        lam = self.eigenvalue
+        return -lam.real / np.abs(lam)
+
+    # --- shapes and modal constants ------------------------------------------------
+    def shape(self, z) -> np.ndarray:
+        """Mode shapes at positions z [m], shape (len(z), n_modes); unity at the damper."""
+        z = np.atleast_1d(np.asarray(z, dtype=float))
+        return mode_shapes(z / self.length, self.theta, self.position, self.node_at_damper)
+
+    def quadrature(self, extra_breaks=()):
+        """Quadrature nodes z [m] and weights [m] fine enough for these modes' products."""
+        kmax = float(np.max(np.abs(self.theta))) if self.theta.size else 1.0
+        zeta, w = quadrature([self.position, *extra_breaks], kmax)
+        return zeta * self.length, w * self.length
+
+    def shape_integral(self) -> np.ndarray:
+        r""":math:`\int_0^L \varphi_n^2\,dz` [m] (plain square, not :math:`|\varphi|^2`)."""
+        if "I2" not in self._cache:
+            z, w = self.quadrature()
+            phi = self.shape(z)
+            self._cache["I2"] = (w[:, None] * phi * phi).sum(axis=0)
+        return self._cache["I2"]
+
+    def damper_value(self) -> np.ndarray:
+        r""":math:`\varphi_n(d)`: 1, or 0 for a node at the damper (and without a damper)."""
+        if self.position is None:
+            return np.zeros(self.n_modes)
+        return np.where(self.node_at_damper, 0.0, 1.0)
+
+    @property
+    def g(self) -> np.ndarray:
+        r"""Modal constants of Eq. (A.8), :math:`g_k = 2 m \lambda_k \int\varphi_k^2 dz + c\,\varphi_k(d)^2`
+        [kg/s], with the inherent damping's classical term
+        :math:`2\zeta_s\omega_k m\int\varphi_k^2 dz` (so an undamped mode gives
+        :math:`2 m_n(\lambda_n + \zeta_s\omega_n)`, theory.md section 5).
+        """
+        lam = self.eigenvalue
+        I2 = self.shape_integral()
+        m = self.mass_per_length
+        inherent = np.where(self.oscillatory, 2.0 * self.structural_damping_ratio * np.abs(lam) * m * I2, 0.0)
+        return 2.0 * m * lam * I2 + self.coefficient * self.damper_value() ** 2 + inherent
+
+    def as_real(self) -> "Modes":
+        """The '.r' simplification: keep the damped eigenvalues, use sin(n pi z/L) shapes.
+
+        Returns a basis whose ``shape`` is real while ``eigenvalue`` is this basis's, and
+        whose ``g`` is the classical :math:`2 m_n(\\lambda_n + \\zeta_n\\omega_n)`,
+        :math:`m_n = m\\int\\varphi_n^2 dz` (theory.md section 5).
+        """
+        return RealShapeModes(self)
+
+
+class RealShapeModes:
+    """Damped eigenvalues of a basis with the taut-string real shapes (cases 1.i.r, 1.ii.r)."""
+
+    def __init__(self, base: Modes):
+        osc = base.oscillatory
+        self.base = base
+        self.plane = base.plane
+        self.length = base.length
+        self.mass_per_length = base.mass_per_length
+        self.position = None
+        self.n = base.n[osc]
+        self.eigenvalue = base.eigenvalue[osc]
+        self.n_modes = int(self.n.size)
+        self.oscillatory = np.ones(self.n_modes, bool)
+        self.theta = np.pi * self.n.astype(complex)
+        self.method = base.method + "-real-shapes"
+
+    def shape(self, z):
+        z = np.atleast_1d(np.asarray(z, dtype=float))
+        return np.sin(np.outer(z / self.length, self.n * np.pi)) + 0j
+
+    def quadrature(self, extra_breaks=()):
+        zeta, w = quadrature(list(extra_breaks), float(np.pi * self.n.max()))
+        return zeta * self.length, w * self.length
+
+    @property
+    def g(self):
+        lam = self.eigenvalue
+        m_n = self.mass_per_length * self.length / 2.0  # m * int sin^2 = m L / 2
+        zeta_omega = -lam.real
+        return 2.0 * m_n * (lam + zeta_omega)
+
+
+def damper_modes(length: float, tension: float, mass_per_length: float, position: float | None,
+                 coefficient: float, n_modes: int, method: str = "exact", plane: str = "y",
+                 structural_damping_ratio: float = 0.0) -> Modes:
+    """The modes of one plane: a taut cable with (or without) a viscous damper.
+
+    Parameters
+    ----------
+    length, tension, mass_per_length : float
+        L [m], T [N], m [kg/m].
+    position : float or None
+        Damper position d/L (None: no damper, sine shapes).
+    coefficient : float
+        c [N s/m].
+    n_modes : int
+        Oscillatory modes N, in frequency order.
+    method : {'exact', 'asymptotic'}
+        'exact': roots of the frequency equation, plus the non-oscillatory mode for
+        eta > 2; 'asymptotic': Eq. (13), as the paper.
+    """
+    if method not in ("exact", "asymptotic"):
+        raise ValueError(f"modal_method = {method!r}: allowed are 'exact' and 'asymptotic'")
+    if position is None:
+        n = np.arange(1, n_modes + 1)
+        return Modes(plane, length, tension, mass_per_length, None, 0.0, "string", n,
+                     np.pi * n.astype(complex), np.zeros(n_modes, bool), structural_damping_ratio)
+    eta = coefficient / math.sqrt(tension * mass_per_length)
+    if method == "asymptotic":
+        theta = asymptotic_wavenumbers(position, eta, n_modes)
+        n = np.arange(1, n_modes + 1)
+        node = np.zeros(n_modes, bool)
+    else:
+        theta, gamma = exact_wavenumbers(position, eta, n_modes)
+        n = np.arange(1, n_modes + 1)
+        node = (theta.imag == 0.0) & (np.abs(np.sin(theta.real * position)) < 1e-8) & \
+               (np.abs(np.sin(theta.real)) < 1e-8)
+        if gamma is not None:
+            theta = np.append(theta, 1j * gamma)
+            n = np.append(n, 0)
+            node = np.append(node, False)
+    return Modes(plane, length, tension, mass_per_length, position, float(coefficient), method, n,
+                 theta, node, structural_damping_ratio)
+
+
+def string_modes(length, tension, mass_per_length, n_modes, plane="x", structural_damping_ratio=0.0):
+    """Taut-string modes sin(n pi z/L) without a damper."""
+    return damper_modes(length, tension, mass_per_length, None, 0.0, n_modes, plane=plane,
+                        structural_damping_ratio=structural_damping_ratio)
+
+
+def damper_coefficient(params, damper) -> float:
+    """The damper's coefficient [N s/m], resolving 'optimal' (Krenk optimum, Eq. 42)."""
+    if damper.coefficient == "optimal":
+        c = params.cable
+        return optimal_coefficient(c.tension, c.mass_per_length, c.length, damper.position, damper.tuned_mode)
+    return float(damper.coefficient)
+
+
+def cable_modes(params, plane: str, n_modes: int | None = None, method: str | None = None) -> Modes:
+    """The modal basis of `plane` for a study's parameters (its damper, if any).
+
+    `n_modes` and `method` default to ``params.analysis``.
+    """
+    if plane not in ("x", "y"):
+        raise ValueError(f"plane = {plane!r}: allowed are 'x' and 'y'")
+    c = params.cable
+    n_modes = params.analysis.n_modes if n_modes is None else n_modes
+    method = params.analysis.modal_method if method is None else method
+    d = params.damper(plane)
+    if d is None:
+        return string_modes(c.length, c.tension, c.mass_per_length, n_modes, plane, c.structural_damping_ratio)
+    return damper_modes(c.length, c.tension, c.mass_per_length, d.position, damper_coefficient(params, d),
+                        n_modes, method, plane, c.structural_damping_ratio)

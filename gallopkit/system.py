@@ -1,0 +1,444 @@
+r"""The galloping eigenproblem (Eqs. 24-31) and its critical wind speed.
+
+With the retained modal coordinates P (theory.md section 5), Eq. (24) becomes
+:math:`\dot P = S P` with
+
+.. math:: S(U_e) = \Lambda - G^{-1}\Phi_a\Lambda, \qquad
+          \Phi_a[(\alpha,k),(\beta,j)] = \tfrac12\rho\int_0^L U b\, C_{\alpha\beta}\,
+          \varphi_{\alpha k}\varphi_{\beta j}\,dz \quad\text{(Eq. 30)} .
+
+Derivation (checked): the modal force of coordinate k is :math:`f_k = \int\varphi_k f\,dz`
+(Eq. A.14) and the aerodynamic force is :math:`f = -\tfrac12\rho U b\,C_{a0}\dot q` with
+:math:`\dot q = \sum_j \lambda_j\varphi_j p_j` (Eq. A.15), so
+:math:`g_k(\dot p_k - \lambda_k p_k) = -\sum_j \Phi_{a,kj}\lambda_j p_j`. A conjugate
+coordinate carries :math:`\bar\varphi, \bar\lambda, \bar g` and enters :math:`\Phi_a` with
+the plain (unconjugated) product of shapes. With :math:`U(z) = U_e\chi(z)` (Eq. 31),
+:math:`\Phi_a = U_e\hat\Phi` is assembled once per case and
+:math:`S = \Lambda + U_e A`, :math:`A = -G^{-1}\hat\Phi\Lambda`.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from . import aero, wind
+from .modes import Modes, cable_modes, quadrature
+from .params import CASES, ParameterError, Params
+
+__all__ = ["Coordinates", "GallopingSystem", "assemble", "CriticalSpeed", "critical_wind_speed",
+           "across_wind_plane", "CASE_NAMES"]
+
+#: The paper's names of the cases (theory.md section 5).
+CASE_NAMES = {
+    "1.i": "xy coupled (with damper)",
+    "1.ii": "y uncoupled (with damper)",
+    "1.i.r": "xy coupled (phi_y real)",
+    "1.ii.r": "y uncoupled (phi_y real)",
+    "2.i": "modal and plane coupling (w/o damper)",
+    "2.ii": "xy coupled (w/o damper), no modal coupling",
+    "2.iii": "y uncoupled (w/o damper)",
+    "full": "every coordinate, exact basis (beyond the paper)",
+}
+
+
+def across_wind_plane(angle_deg: float) -> str:
+    """The principal plane nearer to across-wind: 'y' for wind along x, 'x' for wind along y."""
+    b = math.radians(angle_deg)
+    return "y" if abs(math.cos(b)) >= abs(math.sin(b)) - 1e-12 else "x"
+
+
+@dataclass
+class Coordinates:
+    """The retained modal coordinates of a case, one entry per coordinate.
+
+    Attributes
+    ----------
+    plane : ndarray of str, shape (n,)
+    n : int ndarray, shape (n,)
+        Structural mode number (0 for the non-oscillatory mode).
+    conjugate : bool ndarray, shape (n,)
+        True for the conjugate coordinate p-bar.
+    eigenvalue, g : complex ndarray, shape (n,)
+        Modal eigenvalue and constant of Eq. (A.8) (conjugated for p-bar).
+    bases : list
+        The plane bases, with the slice of coordinates each contributes.
+    """
+
+    plane: np.ndarray
+    n: np.ndarray
+    conjugate: np.ndarray
+    eigenvalue: np.ndarray
+    g: np.ndarray
+    blocks: list = field(default_factory=list)  # (basis, mode_mask, conjugate, slice)
+
+    @property
+    def size(self) -> int:
+        return int(self.n.size)
+
+
+def _case_blocks(params: Params, case: str, n_modes: int, method: str):
+    """(basis, mode mask, conjugate) blocks of the retained coordinates of `case`."""
+    if case not in CASES:
+        raise ParameterError(f"case = {case!r}: allowed are {', '.join(CASES)}")
+    planes_with_damper = [d.plane for d in params.dampers]
+    across = across_wind_plane(params.wind.angle)
+    blocks = []
+    if case.startswith("1."):
+        if not planes_with_damper:
+            raise ParameterError(
+                f"case = {case!r} needs a damper (cases 1.* are 'with damper'), but dampers is empty; "
+                "use the cases 2.* for the cable without a damper")
+        planes = ("x", "y") if case in ("1.i", "1.i.r") else (across,)
+        for p in planes:
+            b = cable_modes(params, p, n_modes, method)
+            osc = b.oscillatory
+            if params.damper(p) is None:
+                blocks.append((b, osc, False))  # undamped plane: conjugates dropped (paper)
+            else:
+                if case.endswith(".r"):
+                    b = b.as_real()
+                    osc = np.ones(b.n_modes, bool)
+                blocks.append((b, osc, False))
+                blocks.append((b, osc, True))
+    elif case.startswith("2."):
+        nodamp = params.model_copy(update={"dampers": ()})
+        planes = ("x", "y") if case in ("2.i", "2.ii") else (across,)
+        for p in planes:
+            b = cable_modes(nodamp, p, n_modes, method)
+            blocks.append((b, b.oscillatory, False))
+    else:  # full
+        for p in ("x", "y"):
+            b = cable_modes(params, p, n_modes, method)
+            blocks.append((b, np.ones(b.n_modes, bool), False))
+            blocks.append((b, b.oscillatory, True))
+    return blocks
+
+
+def _coordinates(blocks) -> Coordinates:
+    plane, n, conj, lam, g, out = [], [], [], [], [], []
+    start = 0
+    for b, mask, c in blocks:
+        k = int(mask.sum())
+        lam_b = b.eigenvalue[mask]
+        g_b = b.g[mask]
+        plane += [b.plane] * k
+        n.append(b.n[mask])
+        conj += [c] * k
+        lam.append(np.conj(lam_b) if c else lam_b)
+        g.append(np.conj(g_b) if c else g_b)
+        out.append((b, mask, c, slice(start, start + k)))
+        start += k
+    return Coordinates(np.array(plane), np.concatenate(n), np.array(conj, bool), np.concatenate(lam),
+                       np.concatenate(g), out)
+
+
+@dataclass
+class GallopingSystem:
+    r"""The assembled system of one case: :math:`S(U_e) = \Lambda + U_e A` (module docstring).
+
+    Attributes
+    ----------
+    case : str
+    coords : Coordinates
+    Lambda : complex ndarray, shape (n,)
+        Diagonal of :math:`\Lambda` [1/s].
+    A : complex ndarray, shape (n, n)
+        :math:`-G^{-1}\hat\Phi\Lambda` [1/m] (per unit reference wind speed).
+    Phi_hat : complex ndarray, shape (n, n)
+        :math:`\hat\Phi = \Phi_a/U_e` [kg/m].
+    """
+
+    case: str
+    coords: Coordinates
+    Lambda: np.ndarray
+    A: np.ndarray
+    Phi_hat: np.ndarray
+    params: Params = field(repr=False)
+
+    @property
+    def size(self) -> int:
+        return self.Lambda.size
+
+    def matrix(self, wind_speed) -> np.ndarray:
+        """S at reference wind speed(s) U_e [m/s]: shape (n, n), or (len(U), n, n) for an array."""
+        U = np.asarray(wind_speed, dtype=float)
+        S = U[..., None, None] * self.A
+        idx = np.arange(self.size)
+        S[..., idx, idx] += self.Lambda
+        return S
+
+    def eigvals(self, wind_speed) -> np.ndarray:
+        """System eigenvalues [1/s] at U_e (batched over an array of speeds)."""
+        return np.linalg.eigvals(self.matrix(wind_speed))
+
+    def max_growth_rate(self, wind_speed: float) -> float:
+        """max Re(eig S(U_e)) [1/s]."""
+        return float(self.eigvals(float(wind_speed)).real.max())
+
+    def participation(self, vectors) -> np.ndarray:
+        r"""Modal participation of each coordinate in eigenvectors (columns), rows summing to 1.
+
+        Weight :math:`|v_k|^2 \int|\varphi_k|^2 dz` (the coordinate's share of the
+        displacement norm, cross terms neglected). Shape (..., n_coordinates, n_eig).
+        """
+        w = self._shape_norms()
+        p = np.abs(vectors) ** 2 * w[:, None]
+        return p / p.sum(axis=-2, keepdims=True)
+
+    def _shape_norms(self):
+        if "_norms" not in self.__dict__:
+            out = np.empty(self.size)
+            for b, mask, c, sl in self.coords.blocks:
+                z, wq = b.quadrature()
+                phi = b.shape(z)[:, mask]
+                out[sl] = (wq[:, None] * np.abs(phi) ** 2).sum(axis=0)
+            self.__dict__["_norms"] = out
+        return self.__dict__["_norms"]
+
+
+def _aero_weights(params: Params, z: np.ndarray, wq: np.ndarray) -> np.ndarray:
+    r"""Quadrature weights of Eq. (30) per unit U_e: :math:`\tfrac12\rho\chi(z) b(z) C_{a0}(z) w`, shape (nz, 2, 2)."""
+    co = aero.coefficients_along(params, z)
+    C = aero.damping_coefficient_matrix(co["drag"], co["lift"], co["drag_slope"], co["lift_slope"],
+                                        params.wind.angle)
+    chi = wind.profile_shape(params, z)
+    return 0.5 * params.wind.air_density * (chi * co["width"] * wq)[:, None, None] * C
+
+
+def assemble(params: Params, case: str, n_modes: int | None = None, method: str | None = None) -> GallopingSystem:
+    """Assemble the system matrices of `case` (Eqs. 24-30) once; S(U) is then linear in U.
+
+    Parameters
+    ----------
+    params : Params
+    case : str
+        One of :data:`gallopkit.params.CASES`.
+    n_modes, method : optional
+        Override ``params.analysis.n_modes`` and ``modal_method``.
+    """
+    n_modes = params.analysis.n_modes if n_modes is None else n_modes
+    method = params.analysis.modal_method if method is None else method
+    wind.check_profile(params)
+    blocks = _case_blocks(params, case, n_modes, method)
+    co = _coordinates(blocks)
+    # one quadrature fine enough for every basis, split at every damper
+    kmax = max(float(np.max(np.abs(b.theta))) for b, _, _, _ in co.blocks)
+    breaks = [d.position for d in params.dampers]
+    zeta, wq = quadrature(breaks, kmax)
+    L = params.cable.length
+    z, wq = zeta * L, wq * L
+    W = _aero_weights(params, z, wq)
+    shapes = np.empty((z.size, co.size), dtype=complex)
+    for b, mask, c, sl in co.blocks:
+        phi = b.shape(z)[:, mask]
+        shapes[:, sl] = np.conj(phi) if c else phi
+    pidx = np.where(co.plane == "x", 0, 1)
+    Phi = np.zeros((co.size, co.size), dtype=complex)
+    for al in (0, 1):
+        ri = np.flatnonzero(pidx == al)
+        if ri.size == 0:
+            continue
+        for be in (0, 1):
+            ci = np.flatnonzero(pidx == be)
+            if ci.size == 0:
+                continue
+            Phi[np.ix_(ri, ci)] = shapes[:, ri].T @ (W[:, al, be][:, None] * shapes[:, ci])
+    if case in ("1.ii", "1.ii.r", "2.iii"):
+        Phi[pidx[:, None] != pidx[None, :]] = 0.0  # plane coupling neglected (one plane anyway)
+    if case in ("2.ii", "2.iii"):
+        Phi[co.n[:, None] != co.n[None, :]] = 0.0  # modal coupling neglected: pairs k separately
+    Lam = co.eigenvalue
+    A = -(Phi / co.g[:, None]) * Lam[None, :]
+    return GallopingSystem(case, co, Lam, A, Phi, params)
+
+
+# ---------------------------------------------------------------------------------------
+@dataclass(frozen=True)
+class CriticalSpeed:
+    """Onset of galloping of one case.
+
+    Attributes
+    ----------
+    case : str
+    speed : float or None
+        Critical U(z_e) [m/s]; None when nothing goes unstable up to `searched_up_to`;
+        0 when a mode is undamped at zero wind and gallops at any wind.
+    system_mode : int or None
+        System mode number (frequency order at zero wind, as in the eigenvalue dataset).
+    structural_mode : int or None
+        n of the dominant structural mode of that system mode.
+    plane : str or None
+        Dominant plane ('x' or 'y').
+    frequency : float or None
+        Damped frequency at onset [Hz].
+    reduced_velocity : float or None
+        U(z_e)/(f b) at onset; quasi-steady theory is doubtful below the threshold.
+    searched_up_to : float
+        Upper end of the search [m/s].
+    quasi_steady_doubtful : bool
+        reduced_velocity below ``analysis.reduced_velocity_threshold``.
+    """
+
+    case: str
+    speed: float | None
+    system_mode: int | None
+    structural_mode: int | None
+    plane: str | None
+    frequency: float | None
+    reduced_velocity: float | None
+    searched_up_to: float
+    quasi_steady_doubtful: bool = False
+    evaluations: int = 0
+
+    def as_dict(self) -> dict:
+        return {
+            "critical_wind_speed": self.speed,
+            "mode": self.system_mode,
+            "structural_mode": self.structural_mode,
+            "plane": self.plane,
+            "frequency": self.frequency,
+            "reduced_velocity": self.reduced_velocity,
+            "quasi_steady_doubtful": self.quasi_steady_doubtful,
+            "searched_up_to": self.searched_up_to,
+        }
+
+
+def zero_wind_order(eigenvalue: np.ndarray) -> np.ndarray:
+    """System-mode numbering at zero wind: positive frequencies ascending, then negative ones
+    by |frequency|, then non-oscillatory modes; ties by damping. Returns the permutation."""
+    f = eigenvalue.imag
+    group = np.where(f > 0, 0, np.where(f < 0, 1, 2))
+    return np.lexsort((-eigenvalue.real, np.round(np.abs(f), 12), group))
+
+
+def _eig_with_slopes(system: GallopingSystem, U: float):
+    S = system.matrix(U)
+    lam, V = np.linalg.eig(S)
+    # first-order eigenvalue sensitivity d(lambda)/dU = (V^-1 A V)_ii
+    slopes = np.einsum("ij,ji->i", np.linalg.solve(V, system.A), V)
+    return lam, V, slopes
+
+
+def _track(V_prev: np.ndarray, V_new: np.ndarray) -> np.ndarray:
+    """Permutation p so that column p[i] of V_new continues column i of V_prev (eigenvector overlap)."""
+    from scipy.optimize import linear_sum_assignment
+
+    a = V_prev / np.linalg.norm(V_prev, axis=0)
+    b = V_new / np.linalg.norm(V_new, axis=0)
+    overlap = np.abs(a.conj().T @ b)
+    _, cols = linear_sum_assignment(-overlap)
+    return cols
+
+
+def critical_wind_speed(params: Params, case: str, *, n_modes: int | None = None, method: str | None = None,
+                        system: GallopingSystem | None = None, rtol: float = 1e-9) -> CriticalSpeed:
+    """Critical reference wind speed U_cr(z_e) of `case` (the smallest U > 0 with max Re(eig S) = 0).
+
+    A bracketing root finder: from U = 0 it steps to the nearest predicted zero crossing of
+    any branch (first-order eigenvalue sensitivities), never by more than a tenth of the
+    search range, until max Re changes sign; then Brent's method refines to `rtol`. It
+    searches up to ``analysis.wind_speed.stop``. An undamped mode at zero wind whose growth
+    rate rises with wind gives 0.
+    """
+    from scipy.optimize import brentq
+
+    sysm = system if system is not None else assemble(params, case, n_modes, method)
+    stop = float(params.analysis.wind_speed.stop)
+    thresh = params.analysis.reduced_velocity_threshold
+    b = params.cable.width
+    order0 = zero_wind_order(sysm.Lambda)
+    number_of = np.empty(sysm.size, int)
+    number_of[order0] = np.arange(1, sysm.size + 1)  # coordinate index -> system mode number at U=0
+    evals = 0
+
+    def describe(U, lam, V, i, label):
+        part = sysm.participation(V[:, [i]])[:, 0]
+        k = int(np.argmax(part))
+        share_x = float(part[sysm.coords.plane == "x"].sum())
+        plane = "x" if share_x >= 0.5 else "y"
+        f = float(abs(lam[i].imag) / (2 * math.pi))
+        rv = float(U / (f * b)) if (U is not None and f > 0) else None
+        doubtful = rv is not None and rv < thresh
+        return CriticalSpeed(case, U, int(label), int(sysm.coords.n[k]), plane, f, rv, stop,
+                             bool(doubtful or (U == 0.0)), evals)
+
+    # U = 0: S = Lambda is diagonal. Undamped coordinates (Re lambda = 0) gallop at once if
+    # the wind drives them; their slopes are the eigenvalues of A on the degenerate group.
+    lam0 = sysm.Lambda
+    undamped = np.abs(lam0.real) <= 1e-12 * np.abs(lam0)
+    if undamped.any():
+        idx = np.flatnonzero(undamped)
+        best = None
+        for i in idx:
+            grp = idx[np.abs(lam0[idx] - lam0[i]) <= 1e-9 * np.abs(lam0[i])]
+            if grp[0] != i:
+                continue
+            mu, W = np.linalg.eig(sysm.A[np.ix_(grp, grp)])
+            j = int(np.argmax(mu.real))
+            if mu[j].real > 1e-14 * np.abs(mu).max() and (best is None or mu[j].real > best[0]):
+                best = (mu[j].real, grp[int(np.argmax(np.abs(W[:, j])))])
+        if best is not None:
+            i = best[1]
+            V = np.eye(sysm.size)
+            return describe(0.0, lam0, V, i, number_of[i])
+
+    h_max = stop / 10.0
+    U_prev = 0.0
+    lam, V, slopes = _eig_with_slopes(sysm, 0.0)
+    evals += 1
+    labels = number_of.copy()  # labels[i]: system mode number of eigenvalue i
+    m_prev = -np.inf if undamped.all() else float(lam.real[~undamped].max()) if undamped.any() else float(lam.real.max())
+    U = 0.0
+    while True:
+        re, sl = lam.real, slopes.real
+        rising = sl > 0
+        # undamped-at-zero branches fall at first: predict only from damped, rising ones
+        if U == 0.0:
+            rising &= ~undamped
+        with np.errstate(divide="ignore", invalid="ignore"):
+            dU = np.where(rising, -re / sl, np.inf)
+        step = float(np.min(dU)) * 1.05 if np.isfinite(np.min(dU)) else h_max
+        step = min(max(step, 1e-6 * stop), h_max)
+        U_new = min(U + step, stop)
+        lam_n, V_n, slopes_n = _eig_with_slopes(sysm, U_new)
+        evals += 1
+        perm = _track(V, V_n)
+        lam_n, V_n, slopes_n = lam_n[perm], V_n[:, perm], slopes_n[perm]
+        m_new = float(lam_n.real.max())
+        if m_new > 0.0:
+            U_lo, U_hi = U, U_new
+            break
+        U_prev, U, lam, V, slopes, m_prev = U, U_new, lam_n, V_n, slopes_n, m_new
+        if U >= stop:
+            return CriticalSpeed(case, None, None, None, None, None, None, stop, False, evals)
+
+    def fmax(u):
+        nonlocal evals
+        evals += 1
+        return float(np.linalg.eigvals(sysm.matrix(u)).real.max())
+
+    if U_lo == 0.0:
+        # exclude undamped-at-zero coordinates, which are exactly 0 at U = 0
+        U_lo = min(1e-9 * stop, 0.5 * U_hi)
+        if fmax(U_lo) > 0.0:  # pragma: no cover - excluded above by the slope test
+            U_lo = 0.0
+    Uc = brentq(fmax, U_lo, U_hi, xtol=1e-12 * max(U_hi, 1.0), rtol=rtol, maxiter=200)
+    lam_c, V_c = np.linalg.eig(sysm.matrix(Uc))
+    evals += 1
+    perm = _track(V_n, V_c)
+    lam_c, V_c = lam_c[perm], V_c[:, perm]
+    i = _least_stable(lam_c)
+    return describe(float(Uc), lam_c, V_c, i, labels[i])
+
+
+def _least_stable(lam: np.ndarray) -> int:
+    """Index of the eigenvalue of largest real part; in a tie (a conjugate pair), the one of
+    positive frequency."""
+    re = lam.real
+    top = re.max()
+    tied = np.flatnonzero(re >= top - 1e-9 * max(abs(top), np.abs(lam).max() * 1e-6))
+    pos = tied[lam[tied].imag > 0]
+    cand = pos if pos.size else tied
+    return int(cand[np.argmax(re[cand])])
