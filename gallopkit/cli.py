@@ -102,6 +102,12 @@ def _cmd_eigenvalues(args):
     return 0
 
 
+def _cmd_run(args):
+    from .pipeline import run
+
+    return run(params_file=args.params, output=args.output, only=args.only, quick=args.quick)
+
+
 def build_parser():
     p = _Parser(prog="gallopkit", description="Galloping of stay cables with viscous dampers.")
     from . import __version__
@@ -128,6 +134,12 @@ def build_parser():
     e.add_argument("--case", action="append", metavar="C")
     e.add_argument("-o", "--output", required=True, metavar="FILE.nc")
     e.set_defaults(func=_cmd_eigenvalues)
+    r = sub.add_parser("run", help="regenerate the results (notebooks through papermill)")
+    r.add_argument("--only", action="append", metavar="NAME", help="run only this study (repeatable)")
+    r.add_argument("--params", default=None, metavar="FILE", help="parameter file (default params/paper.yaml)")
+    r.add_argument("--quick", action="store_true", help="coarse grids, for tests")
+    r.add_argument("--output", default=None, metavar="DIR", help="output folder (default results/)")
+    r.set_defaults(func=_cmd_run)
     return p
 
 

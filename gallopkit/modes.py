@@ -184,7 +184,11 @@ def _continue(theta0, p0, p1, a, form, detour=0.3):
         h[acc] = np.minimum(h[acc] * 1.6, 0.5)
         h[rej] *= 0.25
         if (h[rej] < 1e-13).any():
-            raise RootFindingError("continuation step became too small: roots could not be separated")
+            j = rej[np.argmin(h[rej])]
+            raise RootFindingError(
+                f"two roots merge near theta = {theta[j]:.6g} (d/L = {a}, at the end of the path): the damper "
+                "sits at a branch point where two modes coincide (a defective pair, no modal basis); "
+                "change the coefficient or position slightly (relative 1e-6 suffices)")
         done = t >= 1.0
     else:  # pragma: no cover - the loop always ends well before
         raise RootFindingError("continuation did not finish")
@@ -285,7 +289,8 @@ def exact_wavenumbers(a: float, eta: float, n_modes: int):
         theta0 = _pinned_start(a, m, s0)
         theta0, conv, _ = _newton(theta0, a, np.full(m, s0), "s")
         theta = theta0 if s0 == s_t else _continue(theta0, s0, s_t, a, "s")
-    theta = _polish(theta, a, eta)
+    if eta > 0.0:  # eta = 0: the taut-string roots n pi are exact as they are
+        theta = _polish(theta, a, eta)
     theta = _frequency_order(theta)
     _check_distinct(theta, a, eta)
     gamma = non_oscillatory_wavenumber(a, eta) if eta > 2.0 else None

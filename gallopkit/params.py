@@ -94,6 +94,15 @@ class DamperParams(_Model):
         description="Damper coefficient c [N s/m] or 'optimal' (Krenk optimum for tuned_mode)")
     tuned_mode: Annotated[int, Field(strict=True, ge=1)] = 1
 
+    @field_validator("coefficient", mode="before")
+    @classmethod
+    def _coefficient(cls, v):
+        ok = v == "optimal" or (isinstance(v, (int, float)) and not isinstance(v, bool)
+                                and math.isfinite(v) and v >= 0)
+        if not ok:
+            raise ValueError("must be a number >= 0 [N s/m] or 'optimal'")
+        return v
+
 
 class WindParams(_Model):
     """Mean wind profile and direction (Eqs. 31, 41)."""
@@ -312,7 +321,9 @@ def _format_error(exc: ValidationError) -> str:
         return f"{key}: unknown key{allowed}"
     if kind == "value_error":
         msg = str(err.get("ctx", {}).get("error", err["msg"]))
-        return msg if key == "<top level>" or msg.startswith(key.split(".")[0]) else f"{key}: {msg}"
+        if key == "<top level>" or msg.startswith(key.split(".")[0]):
+            return msg  # a model-level check that names its keys itself
+        return f"{key} = {value!r}: {msg}"
     msg = err["msg"]
     if kind == "finite_number":
         msg = "must be a finite number, not NaN or infinity"

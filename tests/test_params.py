@@ -1,0 +1,143 @@
+"""Parameter files: loading, overrides and one clear message per invalid input."""
+import math
+import subprocess
+import sys
+
+import pytest
+import gallopkit
+from gallopkit.params import ParameterError, _yaml_load, apply_overrides, parse_params
+
+from conftest import PAPER
+
+
+def raw():
+    return _yaml_load(PAPER.read_text())
+
+
+def test_paper_file_is_the_papers_application(paper):
+    c = paper.cable
+    assert (c.length, c.tension, c.mass_per_length, c.width, c.inclination) == (215.11, 3.69e6, 98.6, 0.2, 20.0)
+    assert isinstance(c.tension, float)  # PyYAML alone would read "3.69e6" as a string
+    assert paper.dampers[0].position == 0.08 and paper.dampers[0].coefficient == "optimal"
+    assert paper.aerodynamics.drag + paper.aerodynamics.lift_slope == pytest.approx(-1.48)
+    assert paper.analysis.cases == ("1.i", "1.ii", "1.i.r", "1.ii.r", "2.ii", "2.iii")
+    assert paper.analysis.wind_speed.values()[[0, -1]].tolist() == [0.0, 100.0]
+    assert paper.analysis.wind_speed.values().size == 201
+
+
+def test_params_are_frozen(paper):
+    with pytest.raises(Exception):
+        paper.cable.length = 1.0
+
+
+def test_dotted_overrides_with_list_index(paper_path):
+    p = gallopkit.load_params(paper_path, ["dampers.0.position=0.05", "cable.tension=4e6", "analysis.n_modes=3"])
+    assert p.dampers[0].position == 0.05 and p.cable.tension == 4e6 and p.analysis.n_modes == 3
+    p2 = gallopkit.load_params(paper_path, {"wind.profile": "uniform"})
+    assert p2.wind.profile == "uniform"
+
+
+def _err(overrides=None, mutate=None):
+    data = apply_overrides(raw(), overrides)
+    if mutate:
+        mutate(data)
+    with pytest.raises(ParameterError) as e:
+        parse_params(data)
+    return str(e.value)
+
+
+@pytest.mark.parametrize(
+    "override, pattern",
+    [
+        ("cable.length=0", r"cable\.length = 0: .*greater than 0"),
+        ("cable.length=-5", r"cable\.length = -5: .*greater than 0"),
+        ("cable.tension=0", r"cable\.tension = 0: .*greater than 0"),
+        ("cable.mass_per_length=-1", r"cable\.mass_per_length = -1: .*greater than 0"),
+        ("cable.tension=abc", r"cable\.tension = 'abc': .*number"),
+        ("cable.tension=true", r"cable\.tension = True: .*number"),
+        ("cable.length=.nan", r"cable\.length = nan: .*finite"),
+        ("cable.length=.inf", r"cable\.length = inf: .*finite"),
+        ("dampers.0.position=0", r"dampers\.0\.position = 0: .*greater than 0"),
+        ("dampers.0.position=1", r"dampers\.0\.position = 1: .*less than 1"),
+        ("dampers.0.position=1.5", r"dampers\.0\.position = 1\.5: .*less than 1"),
+        ("dampers.0.coefficient=-3", r"dampers\.0\.coefficient = -3: .*number >= 0 .* or 'optimal'"),
+        ("dampers.0.coefficient=best", r"dampers\.0\.coefficient = 'best': .*'optimal'"),
+        ("dampers.0.plane=z", r"dampers\.0\.plane = 'z': .*'x' or 'y'"),
+        ("analysis.cases=[1.i, 3.i]", r"analysis\.cases\.1 = '3\.i': .*'1\.i'.*'full'"),
+        ("analysis.modal_method=galerkin", r"analysis\.modal_method = 'galerkin': .*'asymptotic' or 'exact'"),
+        ("analysis.n_modes=0", r"analysis\.n_modes = 0: .*greater than or equal to 1"),
+        ("analysis.n_modes=2.5", r"analysis\.n_modes = 2\.5: .*integer"),
+        ("analysis.wind_speed.stop=-10", r"analysis\.wind_speed\.stop = -10: .*greater than 0"),
+        ("analysis.wind_speed.start=-1", r"analysis\.wind_speed\.start = -1: .*greater than or equal to 0"),
+        ("analysis.wind_speed={start: 50, stop: 50, step: 1}", r"stop = 50.* must exceed start = 50.*empty"),
+        ("analysis.wind_speed.step=0.3", r"step = 0\.3 must divide"),
+        ("cable.colour=red", r"cable\.colour: unknown key \(allowed keys: length, tension"),
+        ("wind.profile=power", r"wind\.exponent is required for profile 'power'"),
+        ("cable.structural_damping_ratio=1.2", r"cable\.structural_damping_ratio = 1\.2: .*less than 1"),
+    ],
+)
+def test_invalid_input_names_key_value_and_allowed(override, pattern):
+    assert _err([override]) is not None
+    import re
+
+    assert re.search(pattern, _err([override])), _err([override])
+
+
+def test_missing_key_is_named():
+    assert _err(mutate=lambda d: d["cable"].pop("tension")) == "cable.tension: required key is missing"
+    assert _err(mutate=lambda d: d.pop("analysis")) == "analysis: required key is missing"
+
+
+def test_two_dampers_in_one_plane():
+    def two(d):
+        d["dampers"].append({"plane": "y", "position": 0.1, "coefficient": 1e5})
+
+    assert "2 dampers in plane 'y'; at most one per plane" in _err(mutate=two)
+
+
+def test_one_damper_per_plane_is_allowed():
+    d = raw()
+    d["dampers"].append({"plane": "x", "position": 0.1, "coefficient": 1e5})
+    assert [x.plane for x in parse_params(d).dampers] == ["y", "x"]
+
+
+def test_bad_override_syntax(paper_path):
+    with pytest.raises(ParameterError, match="expected KEY=VALUE"):
+        gallopkit.load_params(paper_path, ["cable.length"])
+    with pytest.raises(ParameterError, match="index 3 is out of range; dampers has 1 item"):
+        gallopkit.load_params(paper_path, ["dampers.3.position=0.1"])
+
+
+def test_missing_file_and_bad_yaml(tmp_path):
+    with pytest.raises(ParameterError, match="does not exist"):
+        gallopkit.load_params(tmp_path / "nope.yaml")
+    bad = tmp_path / "bad.yaml"
+    bad.write_text("cable: [1, 2\n")
+    with pytest.raises(ParameterError, match="not valid YAML"):
+        gallopkit.load_params(bad)
+
+
+def test_log_profile_below_roughness_is_an_error(paper_path):
+    p = gallopkit.load_params(paper_path, ["cable.anchorage_height=0.2"])
+    with pytest.raises(ParameterError, match=r"cable\.anchorage_height = 0\.2: .*at or below wind\.roughness_length = 0\.3"):
+        gallopkit.critical_wind_speed(p, "1.i")
+
+
+@pytest.mark.parametrize(
+    "args, pattern",
+    [
+        (["critical", "PAPER", "--set", "cable.tension=-1"], "cable.tension = -1"),
+        (["modes", "PAPER", "--set", "dampers.0.position=2"], "dampers.0.position = 2"),
+        (["critical", "PAPER", "--case", "4.x"], "case"),
+        (["modes", "missing.yaml"], "does not exist"),
+        (["modes", "PAPER", "--plane", "z"], "invalid choice"),
+    ],
+)
+def test_cli_bad_input_exit_2_no_traceback(args, pattern):
+    args = [str(PAPER) if a == "PAPER" else a for a in args]
+    r = subprocess.run([sys.executable, "-m", "gallopkit", *args], capture_output=True, text=True)
+    assert r.returncode == 2
+    assert "Traceback" not in r.stderr
+    assert pattern in r.stderr
+    assert len(r.stderr.strip().splitlines()) == 1
+    assert r.stdout == ""
