@@ -35,7 +35,9 @@ import math
 from dataclasses import dataclass, field
 
 import numpy as np
-from numpy.polynomial.legendre import leggauss
+from functools import lru_cache
+
+from numpy.polynomial.legendre import leggauss as _leggauss
 
 __all__ = [
     "Modes",
@@ -170,10 +172,10 @@ def _continue(theta0, p0, p1, a, form, detour=0.3):
             f, df, dpar = _F_and_derivs(th, a, None, s=pt)
         dpdt = dp * (1.0 + 1j * detour * (1.0 - 2.0 * tt))
         pred = th - dpar / df * dpdt * (tn - tt)
-        corr, conv, iters = _newton(pred, a, par(tn), form, max_iter=6)
+        corr, conv, iters = _newton(pred, a, par(tn), form, max_iter=6, tol=1e-10)  # polished at the end
         move = np.abs(pred - th)
         err = np.abs(corr - pred)
-        ok = conv & (iters <= 5) & (err <= 0.05 * move + 1e-12 * np.maximum(1.0, np.abs(th)))
+        ok = conv & (iters <= 5) & (err <= 0.2 * move + 1e-12 * np.maximum(1.0, np.abs(th)))
         # also refuse large moves in one step (the local root spacing is ~ pi)
         ok &= np.abs(corr - th) <= 0.5
         idx = np.flatnonzero(act)
@@ -413,6 +415,14 @@ def mode_shapes(zeta, theta, a, node=None):
     return phi
 
 
+@lru_cache(maxsize=8)
+def _gauss(n: int):
+    x, w = _leggauss(n)
+    x.flags.writeable = False
+    w.flags.writeable = False
+    return x, w
+
+
 def quadrature(breaks, kmax: float, points_per_panel: int = 10):
     """Composite Gauss-Legendre rule on [0, 1] in zeta = z/L, split at `breaks`.
 
@@ -425,7 +435,7 @@ def quadrature(breaks, kmax: float, points_per_panel: int = 10):
     nodes, weights : ndarray, shape (n_points,)
     """
     pts = sorted({0.0, 1.0, *[float(b) for b in breaks if b is not None]})
-    x, w = leggauss(points_per_panel)
+    x, w = _gauss(points_per_panel)
     nodes, weights = [], []
     for lo, hi in zip(pts[:-1], pts[1:]):
         n_pan = max(1, int(math.ceil(2.0 * kmax * (hi - lo) / math.pi)))
