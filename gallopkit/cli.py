@@ -102,6 +102,23 @@ def _cmd_eigenvalues(args):
     return 0
 
 
+def _cmd_sweep(args):
+    from .sweep import parse_vary, sweep
+
+    params = load_params(args.params, args.overrides)
+    vary = parse_vary(args.vary)
+    if args.workers is not None and args.workers < 1:
+        raise ParameterError(f"--workers = {args.workers}: must be >= 1")
+    ds = sweep(params, vary, case=args.case, output=args.output, workers=args.workers, scheduler=args.scheduler,
+               progress=not args.no_progress)
+    crit = ds.critical_wind_speed
+    print(f"wrote {args.output}: {dict(ds.sizes)}; critical U(z_e) from {float(crit.min()):.2f} to "
+          f"{float(crit.max()):.2f} m/s, {int(crit.isnull().sum())} point(s) stable up to "
+          f"{params.analysis.wind_speed.stop} m/s")
+    ds.close()
+    return 0
+
+
 def _cmd_run(args):
     from .pipeline import run
 
@@ -134,6 +151,17 @@ def build_parser():
     e.add_argument("--case", action="append", metavar="C")
     e.add_argument("-o", "--output", required=True, metavar="FILE.nc")
     e.set_defaults(func=_cmd_eigenvalues)
+    w = sub.add_parser("sweep", help="critical speeds over a grid of parameter values (dask.distributed)")
+    _add_params(w)
+    w.add_argument("--vary", action="append", required=True, metavar="KEY=START:STOP:COUNT",
+                   help="a varied parameter and its evenly spaced values (repeatable, one dimension each)")
+    w.add_argument("--case", default="1.i", metavar="C")
+    w.add_argument("--workers", type=int, default=None, help="local workers (default: one per core)")
+    w.add_argument("--scheduler", default=None, metavar="ADDRESS", help="existing scheduler, e.g. tcp://host:8786")
+    w.add_argument("--no-progress", action="store_true", help="no progress bar")
+    w.add_argument("-o", "--output", required=True, metavar="FILE.nc")
+    w.set_defaults(func=_cmd_sweep)
+
     r = sub.add_parser("run", help="regenerate the results (notebooks through papermill)")
     r.add_argument("--only", action="append", metavar="NAME", help="run only this study (repeatable)")
     r.add_argument("--params", default=None, metavar="FILE", help="parameter file (default params/paper.yaml)")

@@ -15,6 +15,7 @@ from pathlib import Path
 import numpy as np
 import xarray as xr
 
+from ._blas import single_blas_thread
 from .params import CASES, ParameterError, Params, params_to_yaml
 from .system import assemble, critical_wind_speed, zero_wind_order, _track
 
@@ -32,6 +33,7 @@ def _version() -> str:
     return __version__
 
 
+@single_blas_thread
 def _track_grid(system, U: np.ndarray):
     """Eigenvalues and dominant coordinates along U, columns ordered as system modes 1..n."""
     grid = np.asarray(U, dtype=float)

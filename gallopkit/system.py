@@ -24,6 +24,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from . import aero, wind
+from ._blas import single_blas_thread
 from .modes import Modes, cable_modes, quadrature
 from .params import CASES, ParameterError, Params
 
@@ -207,6 +208,7 @@ def _aero_weights(params: Params, z: np.ndarray, wq: np.ndarray) -> np.ndarray:
     return 0.5 * params.wind.air_density * (chi * co["width"] * wq)[:, None, None] * C
 
 
+@single_blas_thread
 def assemble(params: Params, case: str, n_modes: int | None = None, method: str | None = None) -> GallopingSystem:
     """Assemble the system matrices of `case` (Eqs. 24-30) once; S(U) is then linear in U.
 
@@ -332,6 +334,7 @@ def _track(V_prev: np.ndarray, V_new: np.ndarray) -> np.ndarray:
     return cols
 
 
+@single_blas_thread
 def critical_wind_speed(params: Params, case: str, *, n_modes: int | None = None, method: str | None = None,
                         system: GallopingSystem | None = None, rtol: float = 1e-9) -> CriticalSpeed:
     """Critical reference wind speed U_cr(z_e) of `case` (the smallest U > 0 with max Re(eig S) = 0).
@@ -384,12 +387,10 @@ def critical_wind_speed(params: Params, case: str, *, n_modes: int | None = None
             V = np.eye(sysm.size)
             return describe(0.0, lam0, V, i, number_of[i])
 
-    h_max = stop / 10.0
-    U_prev = 0.0
+    h_max = stop / 4.0
     lam, V, slopes = _eig_with_slopes(sysm, 0.0)
     evals += 1
     labels = number_of.copy()  # labels[i]: system mode number of eigenvalue i
-    m_prev = -np.inf if undamped.all() else float(lam.real[~undamped].max()) if undamped.any() else float(lam.real.max())
     U = 0.0
     while True:
         re, sl = lam.real, slopes.real
@@ -401,16 +402,21 @@ def critical_wind_speed(params: Params, case: str, *, n_modes: int | None = None
             dU = np.where(rising, -re / sl, np.inf)
         step = float(np.min(dU)) * 1.05 if np.isfinite(np.min(dU)) else h_max
         step = min(max(step, 1e-6 * stop), h_max)
-        U_new = min(U + step, stop)
-        lam_n, V_n, slopes_n = _eig_with_slopes(sysm, U_new)
-        evals += 1
-        perm = _track(V, V_n)
-        lam_n, V_n, slopes_n = lam_n[perm], V_n[:, perm], slopes_n[perm]
-        m_new = float(lam_n.real.max())
-        if m_new > 0.0:
+        while True:
+            U_new = min(U + step, stop)
+            lam_n, V_n, slopes_n = _eig_with_slopes(sysm, U_new)
+            evals += 1
+            perm = _track(V, V_n)
+            lam_n, V_n, slopes_n = lam_n[perm], V_n[:, perm], slopes_n[perm]
+            # a branch that rises above zero and falls back between the two points would be
+            # missed: its cubic Hermite interpolant (values and slopes at both ends) shows it
+            if lam_n.real.max() > 0.0 or not _hump(U, re, sl, U_new, lam_n.real, slopes_n.real) or step < 1e-3 * stop:
+                break
+            step *= 0.5
+        if lam_n.real.max() > 0.0:
             U_lo, U_hi = U, U_new
             break
-        U_prev, U, lam, V, slopes, m_prev = U, U_new, lam_n, V_n, slopes_n, m_new
+        U, lam, V, slopes = U_new, lam_n, V_n, slopes_n
         if U >= stop:
             return CriticalSpeed(case, None, None, None, None, None, None, stop, False, evals)
 
@@ -431,6 +437,15 @@ def critical_wind_speed(params: Params, case: str, *, n_modes: int | None = None
     lam_c, V_c = lam_c[perm], V_c[:, perm]
     i = _least_stable(lam_c)
     return describe(float(Uc), lam_c, V_c, i, labels[i])
+
+
+def _hump(u0, r0, s0, u1, r1, s1) -> bool:
+    """True if the cubic Hermite interpolant of any branch's growth rate exceeds 0 on [u0, u1]."""
+    t = np.linspace(0.0, 1.0, 17)[:, None]
+    h = u1 - u0
+    p = ((2 * t**3 - 3 * t**2 + 1) * r0 + (t**3 - 2 * t**2 + t) * h * s0
+         + (-2 * t**3 + 3 * t**2) * r1 + (t**3 - t**2) * h * s1)
+    return bool(p.max() > 0.0)
 
 
 def _least_stable(lam: np.ndarray) -> int:

@@ -1,0 +1,217 @@
+"""gallopkit benchmarks: every figure is a ratio or a time measured within one run.
+
+    python benchmarks/run.py [--quick] [--json]
+
+- critical speed against the bare eigenvalue solves it needs (target <= 3x);
+- the paper's four Fig. 5 critical speeds together, after the parameters are loaded (< 50 ms);
+- the modal solver against the finite-element one at matched accuracy (0.1 % on U_cr);
+- sweep throughput with 1 and 2 workers (target >= 1.7x on 2 cores);
+- peak memory of the client for 1e4 and 1e5 sweep points (flat);
+- a 100 x 100 sweep of exact-mode critical speeds, N = 10, case 1.i (< 60 s).
+
+--quick shrinks every size so that CI runs it in well under a minute; it asserts nothing
+about time (these machines are shared and noisy). Times are best-of-repeats.
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+import tempfile
+import threading
+import time
+from pathlib import Path
+
+import numpy as np
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT))
+
+import gallopkit  # noqa: E402
+from gallopkit.system import assemble, critical_wind_speed  # noqa: E402
+
+PAPER = ROOT / "params" / "paper.yaml"
+
+
+def best(fn, repeat):
+    out = None
+    t = np.inf
+    for _ in range(repeat):
+        t0 = time.perf_counter()
+        out = fn()
+        t = min(t, time.perf_counter() - t0)
+    return t, out
+
+
+def bench_critical_vs_solves(quick):
+    """Whole critical-speed solve (assembly included) over the bare eigvals solves it makes."""
+    rep = 3 if quick else 15
+    out = {}
+    for method in ("asymptotic", "exact"):
+        p = gallopkit.load_params(PAPER, [f"analysis.modal_method={method}"])
+        t_total, r = best(lambda: critical_wind_speed(p, "1.i"), rep)
+        sysm = assemble(p, "1.i")
+        t_solve_only, r2 = best(lambda: critical_wind_speed(p, "1.i", system=sysm), rep)
+        S = sysm.matrix(r.speed)
+        t_eig, _ = best(lambda: np.linalg.eigvals(S), rep * 20)
+        bare = r.evaluations * t_eig
+        out[method] = {
+            "critical_speed_s": t_total,
+            "eigenvalue_solves": r.evaluations,
+            "bare_solves_s": bare,
+            "ratio_with_assembly": t_total / bare,
+            "ratio_given_system": t_solve_only / bare,
+        }
+    return out
+
+
+def bench_fig5(quick):
+    p = gallopkit.load_params(PAPER)
+    critical_wind_speed(p, "1.i")  # imports and caches warm
+    cases = ("1.i", "1.ii", "1.i.r", "1.ii.r")
+    t, res = best(lambda: [critical_wind_speed(p, c).speed for c in cases], 3 if quick else 20)
+    return {"four_critical_speeds_s": t, "speeds": dict(zip(cases, res))}
+
+
+def bench_modal_vs_fe(quick):
+    """Time of the exact modal `full` solve and of the coarsest FE mesh within 0.1 % of it."""
+    from gallopkit.fe import critical_wind_speed_fe
+
+    p = gallopkit.load_params(PAPER, ["analysis.modal_method=exact"])
+    t_modal, r = best(lambda: critical_wind_speed(p, "full"), 3)
+    meshes = (40, 80, 160) if quick else (40, 80, 160, 320, 640)
+    rows = []
+    for E in meshes:
+        t0 = time.perf_counter()
+        fe = critical_wind_speed_fe(p, "full", elements=E)
+        t_fe = time.perf_counter() - t0
+        rel = abs(fe.speed - r.speed) / r.speed
+        rows.append({"elements": E, "speed": fe.speed, "relative_difference": rel, "time_s": t_fe})
+        if rel <= 1e-3:
+            break
+    matched = next((x for x in rows if x["relative_difference"] <= 1e-3), None)
+    return {
+        "modal_speed": r.speed, "modal_s": t_modal, "meshes": rows,
+        "fe_matched_elements": matched and matched["elements"],
+        "fe_over_modal": (matched["time_s"] / t_modal) if matched else None,
+    }
+
+
+class PeakRSS:
+    """Peak resident memory of this process while the block runs (sampled every 20 ms)."""
+
+    def __enter__(self):
+        import psutil
+
+        self.proc = psutil.Process()
+        self.base = self.proc.memory_info().rss
+        self.peak = self.base
+        self._stop = threading.Event()
+        self._t = threading.Thread(target=self._run, daemon=True)
+        self._t.start()
+        return self
+
+    def _run(self):
+        while not self._stop.is_set():
+            self.peak = max(self.peak, self.proc.memory_info().rss)
+            time.sleep(0.02)
+
+    def __exit__(self, *exc):
+        self._stop.set()
+        self._t.join()
+
+    @property
+    def growth_mb(self):
+        return (self.peak - self.base) / 2**20
+
+
+def _cluster(n):
+    from distributed import Client, LocalCluster
+
+    from gallopkit.sweep import _SINGLE_THREAD
+
+    cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True, dashboard_address=":0",
+                           env=_SINGLE_THREAD)
+    return cluster, Client(cluster)
+
+
+def bench_sweeps(quick):
+    from gallopkit.sweep import sweep
+
+    out = {}
+    # throughput with 1 and 2 workers on the same grid (cluster start-up excluded)
+    p = gallopkit.load_params(PAPER, ["analysis.modal_method=exact"])
+    n = 8 if quick else 24
+    vary = {"dampers.0.position": np.linspace(0.02, 0.12, n), "dampers.0.coefficient": np.linspace(1e5, 1e6, n)}
+    times = {}
+    for w in (1, 2):
+        cluster, client = _cluster(w)
+        try:
+            sweep(p, {"dampers.0.position": [0.05, 0.06]}, scheduler=cluster.scheduler_address, progress=False)
+            t0 = time.perf_counter()
+            sweep(p, vary, scheduler=cluster.scheduler_address, progress=False)
+            times[w] = time.perf_counter() - t0
+        finally:
+            client.close()
+            cluster.close()
+    out["throughput"] = {
+        "points": n * n,
+        "points_per_s_1_worker": n * n / times[1],
+        "points_per_s_2_workers": n * n / times[2],
+        "speedup_2_over_1": times[1] / times[2],
+    }
+    # peak client memory as the sweep grows, streamed to disk (cheap points: 1 mode, 1.ii)
+    cheap = gallopkit.load_params(PAPER, ["analysis.n_modes=1"])
+    sizes = (10**3, 10**4) if quick else (10**4, 10**5)
+    mem = {}
+    cluster, client = _cluster(2)
+    try:
+        with tempfile.TemporaryDirectory() as tmp:
+            for size in sizes:
+                k = int(round(size**0.5))
+                v = {"dampers.0.position": np.linspace(0.02, 0.12, k), "dampers.0.coefficient": np.linspace(1e5, 1e6, size // k)}
+                with PeakRSS() as m:
+                    t0 = time.perf_counter()
+                    ds = sweep(cheap, v, case="1.ii", scheduler=cluster.scheduler_address, progress=False,
+                               output=Path(tmp) / f"m{size}.nc")
+                    ds.close()
+                mem[str(size)] = {"client_peak_growth_mb": m.growth_mb, "time_s": time.perf_counter() - t0,
+                                  "points": k * (size // k)}
+    finally:
+        client.close()
+        cluster.close()
+    out["memory"] = mem
+    # the design-map target: 100 x 100 exact-mode critical speeds, N = 10, case 1.i
+    k = 10 if quick else 100
+    v = {"dampers.0.position": np.linspace(0.01, 0.2, k), "dampers.0.coefficient": np.linspace(5e4, 2e6, k)}
+    t0 = time.perf_counter()
+    with tempfile.TemporaryDirectory() as tmp:
+        ds = sweep(p, v, case="1.i", workers=2, progress=False, output=Path(tmp) / "map.nc")
+        n_stable = int(ds.critical_wind_speed.isnull().sum())
+        ds.close()
+    out["design_map"] = {"grid": [k, k], "time_s_with_cluster_start": time.perf_counter() - t0,
+                         "stable_points": n_stable}
+    return out
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--quick", action="store_true", help="small sizes, for CI")
+    ap.add_argument("--json", action="store_true", help="print one JSON object only")
+    args = ap.parse_args(argv)
+    res = {"gallopkit_version": gallopkit.__version__, "quick": args.quick}
+    steps = [("critical_vs_solves", bench_critical_vs_solves), ("fig5", bench_fig5),
+             ("modal_vs_fe", bench_modal_vs_fe), ("sweeps", bench_sweeps)]
+    for name, fn in steps:
+        if not args.json:
+            print(f"... {name}", file=sys.stderr, flush=True)
+        res[name] = fn(args.quick)
+    if args.json:
+        print(json.dumps(res))
+    else:
+        print(json.dumps(res, indent=1))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,239 @@
+"""Parameter sweeps of critical wind speeds on dask.distributed (damper design maps).
+
+A sweep varies dotted parameter keys over given values (one dimension per key) and solves
+the critical speed of one case at every point of the grid. The points are computed with
+:func:`xarray.apply_ufunc` on dask arrays, on a :class:`distributed.LocalCluster` by
+default or on an existing cluster given its scheduler address, and streamed into a netCDF
+file chunk by chunk, so memory stays flat as the sweep grows.
+"""
+from __future__ import annotations
+
+import math
+import os
+from collections.abc import Mapping, Sequence
+from pathlib import Path
+
+import numpy as np
+import xarray as xr
+
+from .params import ParameterError, Params, apply_overrides, parse_params, params_to_yaml
+
+__all__ = ["sweep", "sweep_point", "parse_vary"]
+
+_SINGLE_THREAD = {"OMP_NUM_THREADS": "1", "OPENBLAS_NUM_THREADS": "1", "MKL_NUM_THREADS": "1"}
+
+
+def _point(data: dict, keys: tuple, values: tuple, case: str):
+    """Critical speed of one grid point: (speed, system mode, structural mode, plane, frequency)."""
+    from .system import critical_wind_speed
+
+    p = parse_params(apply_overrides(data, dict(zip(keys, values))))
+    r = critical_wind_speed(p, case)
+    if r.speed is None:
+        return math.nan, -1, -1, "", math.nan
+    return r.speed, r.system_mode, r.structural_mode, r.plane, r.frequency
+
+
+def sweep_point(params: Params, values: Mapping, case: str):
+    """The critical speed at one point, exactly as a sweep computes it (for checks)."""
+    return _point(params.model_dump(mode="json"), tuple(values), tuple(values.values()), case)
+
+
+def _block(data, keys, case, *arrays):
+    shape = arrays[0].shape
+    out = (np.empty(shape), np.empty(shape, np.int32), np.empty(shape, np.int32),
+           np.empty(shape, "<U1"), np.empty(shape))
+    for idx in np.ndindex(shape):
+        vals = tuple(a[idx].item() for a in arrays)
+        res = _point(data, keys, vals, case)
+        for o, r in zip(out, res):
+            o[idx] = r
+    return out
+
+
+def parse_vary(items: Sequence[str]) -> dict[str, np.ndarray]:
+    """``KEY=START:STOP:COUNT`` strings (the command line's --vary) into a vary mapping."""
+    vary = {}
+    for item in items:
+        key, sep, spec = item.partition("=")
+        parts = spec.split(":")
+        if not sep or not key or len(parts) != 3:
+            raise ParameterError(f"--vary {item!r}: expected KEY=START:STOP:COUNT, e.g. dampers.0.position=0.01:0.1:10")
+        try:
+            start, stop, count = float(parts[0]), float(parts[1]), int(parts[2])
+        except ValueError:
+            raise ParameterError(f"--vary {item!r}: START and STOP must be numbers and COUNT a whole number") from None
+        if count < 1 or not (math.isfinite(start) and math.isfinite(stop)):
+            raise ParameterError(f"--vary {item!r}: COUNT = {count} must be >= 1 and START, STOP finite")
+        if key in vary:
+            raise ParameterError(f"--vary {key}: the key is varied twice")
+        vary[key] = np.linspace(start, stop, count)
+    return vary
+
+
+def _check_vary(params: Params, vary: Mapping, case: str) -> dict:
+    from .system import assemble
+
+    if not vary:
+        raise ParameterError("vary: give at least one KEY with its values")
+    data = params.model_dump(mode="json")
+    out = {}
+    for key, vals in vary.items():
+        arr = np.asarray(vals)
+        if arr.ndim != 1 or arr.size == 0:
+            raise ParameterError(f"vary[{key!r}]: give a non-empty 1-D list of values, got shape {arr.shape}")
+        if arr.dtype.kind not in "iuf":
+            raise ParameterError(f"vary[{key!r}]: values must be numbers, got {arr.dtype}")
+        if arr.dtype.kind == "f" and not np.all(np.isfinite(arr)):
+            raise ParameterError(f"vary[{key!r}]: values must be finite")
+        for v in arr:  # every value must be valid on its own (the grid combines them)
+            try:
+                parse_params(apply_overrides(data, {key: v.item()}))
+            except ParameterError as exc:
+                raise ParameterError(f"vary: {exc}") from None
+        out[key] = arr
+    first = parse_params(apply_overrides(data, {k: v[0].item() for k, v in out.items()}))
+    assemble(first, case)  # a case that cannot be built fails here, not on a worker
+    return out
+
+
+def _client(workers, scheduler):
+    from distributed import Client, LocalCluster
+
+    if scheduler is not None:
+        return Client(scheduler), None
+    n = workers if workers is not None else (os.cpu_count() or 1)
+    if n < 1:
+        raise ParameterError(f"workers = {n}: must be >= 1")
+    cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True, dashboard_address=":0",
+                           env=_SINGLE_THREAD)
+    return Client(cluster), cluster
+
+
+def sweep(params: Params, vary: Mapping[str, Sequence], case: str = "1.i", *, output=None,
+          workers: int | None = None, scheduler: str | None = None, points_per_chunk: int | None = None,
+          progress: bool = True) -> xr.Dataset:
+    """Critical wind speeds over a grid of parameter values.
+
+    Parameters
+    ----------
+    params : Params
+        The base study.
+    vary : mapping of str to sequence of numbers
+        Dotted parameter keys (as ``--set``) and their values, one dimension each, e.g.
+        ``{"dampers.0.position": [...], "dampers.0.coefficient": [...]}``.
+    case : str
+        The analysis case.
+    output : path, optional
+        netCDF file the results are streamed into (atomically replaced when complete);
+        the returned dataset is then opened lazily from it.
+    workers : int, optional
+        Workers of the local cluster (default: one per core).
+    scheduler : str, optional
+        Address of an existing dask.distributed scheduler (``tcp://host:8786``); overrides
+        `workers`.
+    points_per_chunk : int, optional
+        Grid points per task (default: about 8 tasks per worker, at most 500 points).
+    progress : bool
+        Show a progress bar.
+
+    Returns
+    -------
+    xarray.Dataset
+        dims: one per varied key; variables ``critical_wind_speed`` [m s-1] (NaN where
+        nothing goes unstable up to ``analysis.wind_speed.stop``), ``mode``,
+        ``structural_mode`` (-1 where stable), ``plane`` and ``frequency`` [Hz].
+    """
+    import dask.array as da
+
+    vary = _check_vary(params, vary, case)
+    keys = tuple(vary)
+    shape = tuple(v.size for v in vary.values())
+    n_points = int(np.prod(shape))
+    client, cluster = _client(workers, scheduler)
+    try:
+        n_workers = max(1, len(client.scheduler_info()["workers"]))
+        ppc = points_per_chunk or max(1, min(500, n_points // (8 * n_workers)))
+        # chunk the leading dimensions so that a chunk holds about ppc points
+        chunks, left = [], ppc
+        for n in reversed(shape):
+            c = max(1, min(n, left))
+            chunks.insert(0, c)
+            left = max(1, left // n)
+        grids = np.meshgrid(*vary.values(), indexing="ij")
+        coords = {k: (k, v, {"long_name": f"varied parameter {k}"}) for k, v in vary.items()}
+        inputs = [xr.DataArray(da.from_array(g, chunks=tuple(chunks)), dims=keys, coords=coords) for g in grids]
+        res = _apply(inputs, params.model_dump(mode="json"), keys, case)
+        ds = xr.Dataset(
+            {
+                "critical_wind_speed": (keys, res[0].data, {"units": "m s-1", "long_name": "critical mean wind speed U_cr(z_e)"}),
+                "mode": (keys, res[1].data, {"units": "1", "long_name": "system mode that goes unstable",
+                                             "flag_values": -1, "flag_meanings": "stable_in_range"}),
+                "structural_mode": (keys, res[2].data, {"units": "1", "long_name": "dominant structural mode at onset",
+                                                        "flag_values": -1, "flag_meanings": "stable_in_range"}),
+                "plane": (keys, res[3].data, {"long_name": "dominant plane at onset ('' where stable)"}),
+                "frequency": (keys, res[4].data, {"units": "Hz", "long_name": "damped frequency at onset"}),
+            },
+            coords={k: (k, v, {"long_name": f"varied parameter {k}"}) for k, v in vary.items()},
+            attrs=_attrs(params, case, keys),
+        )
+        if output is None:
+            fut = client.compute(ds)
+            if progress:
+                _progress(fut)
+            return fut.result()
+        return _stream(client, ds, Path(output), progress)
+    finally:
+        client.close()
+        if cluster is not None:
+            cluster.close()
+
+
+def _apply(inputs, data, keys, case):
+    """apply_ufunc over the dask-chunked grid: one task a chunk, five outputs."""
+    from functools import partial
+
+    return xr.apply_ufunc(partial(_block, data, keys, case), *inputs, dask="parallelized",
+                          output_core_dims=[[]] * 5,
+                          output_dtypes=[float, np.int32, np.int32, "<U1", float])
+
+
+def _attrs(params, case, keys):
+    from . import __version__
+
+    return {
+        "title": f"gallopkit sweep: {params.name}, case {case}",
+        "case": case,
+        "varied": " ".join(keys),
+        "params": params_to_yaml(params),
+        "gallopkit_version": __version__,
+        "modal_method": params.analysis.modal_method,
+        "n_modes": params.analysis.n_modes,
+        "search_limit_m_s": float(params.analysis.wind_speed.stop),
+    }
+
+
+def _progress(fut):
+    from distributed import progress
+
+    progress(fut)
+
+
+def _stream(client, ds: xr.Dataset, path: Path, progress: bool) -> xr.Dataset:
+    """Write chunk by chunk into a temporary file beside `path`, then replace `path`."""
+    import tempfile
+
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(prefix=path.name + ".", suffix=".tmp", dir=path.parent)
+    os.close(fd)
+    try:
+        delayed = ds.to_netcdf(tmp, engine="h5netcdf", compute=False)
+        fut = client.compute(delayed)
+        if progress:
+            _progress(fut)
+        fut.result()
+        os.replace(tmp, path)
+    finally:
+        if os.path.exists(tmp):
+            os.unlink(tmp)
+    return xr.open_dataset(path, engine="h5netcdf")

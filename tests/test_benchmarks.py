@@ -1,0 +1,22 @@
+"""The benchmark runs in its quick form (CI); it asserts nothing about time."""
+import json
+import math
+import subprocess
+import sys
+
+from conftest import ROOT
+
+
+def test_benchmark_quick_json():
+    r = subprocess.run([sys.executable, str(ROOT / "benchmarks" / "run.py"), "--quick", "--json"],
+                       capture_output=True, text=True, timeout=600)
+    assert r.returncode == 0, r.stderr
+    res = json.loads(r.stdout)  # a single JSON object and nothing else
+    for method in ("asymptotic", "exact"):
+        c = res["critical_vs_solves"][method]
+        assert c["eigenvalue_solves"] > 0 and math.isfinite(c["ratio_with_assembly"])
+    assert set(res["fig5"]["speeds"]) == {"1.i", "1.ii", "1.i.r", "1.ii.r"}
+    assert res["modal_vs_fe"]["fe_matched_elements"] is not None
+    sw = res["sweeps"]
+    assert sw["throughput"]["points"] > 0 and math.isfinite(sw["throughput"]["speedup_2_over_1"])
+    assert len(sw["memory"]) == 2 and sw["design_map"]["grid"] == [10, 10]
