@@ -586,8 +586,11 @@ class Modes:
         :math:`2\zeta_s\omega_k m\int\varphi_k^2 dz` (so an undamped mode gives
         :math:`2 m_n(\lambda_n + \zeta_s\omega_n)`, theory.md section 5).
         """
+        return self.modal_constant(self.shape_integral())
+
+    def modal_constant(self, I2: np.ndarray) -> np.ndarray:
+        r""":math:`g_k` of Eq. (A.8) from given :math:`\int\varphi_k^2 dz` [m] (see :attr:`g`)."""
         lam = self.eigenvalue
-        I2 = self.shape_integral()
         m = self.mass_per_length
         inherent = np.where(self.oscillatory, 2.0 * self.structural_damping_ratio * np.abs(lam) * m * I2, 0.0)
         return 2.0 * m * lam * I2 + self.coefficient * self.damper_value() ** 2 + inherent
@@ -629,6 +632,10 @@ class RealShapeModes:
 
     @property
     def g(self):
+        return self.modal_constant(None)
+
+    def modal_constant(self, I2=None):
+        """Classical :math:`g_n = 2 m_n(\lambda_n + \zeta_n\omega_n)`, :math:`m_n = m L/2` (I2 unused)."""
         lam = self.eigenvalue
         m_n = self.mass_per_length * self.length / 2.0  # m * int sin^2 = m L / 2
         zeta_omega = -lam.real

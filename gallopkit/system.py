@@ -117,13 +117,14 @@ def _case_blocks(params: Params, case: str, n_modes: int, method: str):
     return blocks
 
 
-def _coordinates(blocks) -> Coordinates:
+def _coordinates(blocks, g_of) -> Coordinates:
+    """Coordinates of the blocks; `g_of(basis)` gives the basis's modal constants."""
     plane, n, conj, lam, g, out = [], [], [], [], [], []
     start = 0
     for b, mask, c in blocks:
         k = int(mask.sum())
         lam_b = b.eigenvalue[mask]
-        g_b = b.g[mask]
+        g_b = g_of(b)[mask]
         plane += [b.plane] * k
         n.append(b.n[mask])
         conj += [c] * k
@@ -157,6 +158,7 @@ class GallopingSystem:
     A: np.ndarray
     Phi_hat: np.ndarray
     params: Params = field(repr=False)
+    shape_norms: np.ndarray = field(default=None, repr=False)  # int |phi_k|^2 dz per coordinate [m]
 
     @property
     def size(self) -> int:
@@ -189,14 +191,13 @@ class GallopingSystem:
         return p / p.sum(axis=-2, keepdims=True)
 
     def _shape_norms(self):
-        if "_norms" not in self.__dict__:
-            out = np.empty(self.size)
-            for b, mask, c, sl in self.coords.blocks:
-                z, wq = b.quadrature()
-                phi = b.shape(z)[:, mask]
-                out[sl] = (wq[:, None] * np.abs(phi) ** 2).sum(axis=0)
-            self.__dict__["_norms"] = out
-        return self.__dict__["_norms"]
+        return self.shape_norms
+
+
+def _table_stations(params: Params) -> list[float]:
+    """z/L of an along-cable coefficient table: the interpolated coefficients kink there."""
+    rows = params.aerodynamics.along_cable
+    return [] if rows is None else [r.z_over_L for r in rows]
 
 
 def _aero_weights(params: Params, z: np.ndarray, wq: np.ndarray) -> np.ndarray:
@@ -224,18 +225,23 @@ def assemble(params: Params, case: str, n_modes: int | None = None, method: str 
     method = params.analysis.modal_method if method is None else method
     wind.check_profile(params)
     blocks = _case_blocks(params, case, n_modes, method)
-    co = _coordinates(blocks)
-    # one quadrature fine enough for every basis, split at every damper
-    kmax = max(float(np.max(np.abs(b.theta))) for b, _, _, _ in co.blocks)
-    breaks = [b.position for b, _, _, _ in co.blocks if b.position is not None]
-    zeta, wq = quadrature(breaks, kmax)
+    bases = list({id(b): b for b, _, _ in blocks}.values())
+    # one quadrature fine enough for every basis, split at every damper; each basis's
+    # shapes are evaluated on it once and give g (Eq. A.8), Phi_a (Eq. 30) and the norms
+    kmax = max(float(np.max(np.abs(b.theta))) for b in bases)
+    zeta, wq = quadrature([b.position for b in bases if b.position is not None] + _table_stations(params), kmax)
     L = params.cable.length
     z, wq = zeta * L, wq * L
+    phi_of = {id(b): b.shape(z) for b in bases}
+    I2 = {id(b): wq @ (phi_of[id(b)] ** 2) for b in bases}
+    co = _coordinates(blocks, lambda b: b.modal_constant(I2[id(b)]))
     W = _aero_weights(params, z, wq)
     shapes = np.empty((z.size, co.size), dtype=complex)
+    norms = np.empty(co.size)
     for b, mask, c, sl in co.blocks:
-        phi = b.shape(z)[:, mask]
+        phi = phi_of[id(b)][:, mask]
         shapes[:, sl] = np.conj(phi) if c else phi
+        norms[sl] = wq @ np.abs(phi) ** 2
     pidx = np.where(co.plane == "x", 0, 1)
     Phi = np.zeros((co.size, co.size), dtype=complex)
     for al in (0, 1):
@@ -253,7 +259,7 @@ def assemble(params: Params, case: str, n_modes: int | None = None, method: str 
         Phi[co.n[:, None] != co.n[None, :]] = 0.0  # modal coupling neglected: pairs k separately
     Lam = co.eigenvalue
     A = -(Phi / co.g[:, None]) * Lam[None, :]
-    return GallopingSystem(case, co, Lam, A, Phi, params)
+    return GallopingSystem(case, co, Lam, A, Phi, params, norms)
 
 
 # ---------------------------------------------------------------------------------------
@@ -483,7 +489,7 @@ def closed_form_case2(params: Params, n_modes: int | None = None) -> dict[str, n
     """
     N = params.analysis.n_modes if n_modes is None else n_modes
     L = params.cable.length
-    zeta, wq = quadrature([], np.pi * N)
+    zeta, wq = quadrature(_table_stations(params), np.pi * N)
     z, wq = zeta * L, wq * L
     co = aero.coefficients_along(params, z)
     C = aero.damping_coefficient_matrix(co["drag"], co["lift"], co["drag_slope"], co["lift_slope"], params.wind.angle)
