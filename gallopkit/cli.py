@@ -66,7 +66,8 @@ def _cmd_critical(args):
     from .system import critical_wind_speed, CASE_NAMES
 
     params = load_params(args.params, args.overrides)
-    cases = args.case or list(params.analysis.cases)
+    # the FE model is of the whole cable: its one case is 'full'
+    cases = args.case or (["full"] if args.solver == "fe" else list(params.analysis.cases))
     out = {}
     for c in cases:
         if args.solver == "fe":
@@ -78,8 +79,9 @@ def _cmd_critical(args):
     if args.json:
         print(json.dumps(out, indent=1))
         return 0
-    print(f"# {params.name}: critical U(z_e) [m/s], {params.analysis.modal_method} modes, "
-          f"N = {params.analysis.n_modes} per plane, searched up to {params.analysis.wind_speed.stop} m/s")
+    solver = ("finite elements" if args.solver == "fe" else f"{params.analysis.modal_method} modes")
+    print(f"# {params.name}: critical U(z_e) [m/s], {solver}, N = {params.analysis.n_modes} modes a plane "
+          f"(the band compared), searched up to {params.analysis.wind_speed.stop} m/s")
     for c, r in out.items():
         name = CASE_NAMES.get(c, c)
         if r["critical_wind_speed"] is None:
@@ -88,8 +90,15 @@ def _cmd_critical(args):
         flag = "  (quasi-steady doubtful: low reduced velocity)" if r["quasi_steady_doubtful"] else ""
         print(f"{c:<7} {name:<45} {r['critical_wind_speed']:9.3f}  system mode {r['mode']}, "
               f"{r['plane']}-plane n = {r['structural_mode']}, f = {r['frequency']:.4f} Hz, "
-              f"U/(f b) = {r['reduced_velocity']:.0f}{flag}")
+              f"U/(f b) = {r['reduced_velocity']:.0f}{flag}{_fe_note(r)}")
     return 0
+
+
+def _fe_note(r):
+    if "elements" not in r:
+        return ""
+    est = r.get("error_estimate")
+    return f", {r['elements']} elements" + ("" if est is None else f", error estimate {est:.2g} m/s")
 
 
 def _cmd_eigenvalues(args):
@@ -142,7 +151,8 @@ def build_parser():
     _add_params(c)
     c.add_argument("--case", action="append", metavar="C", help="a case (repeatable); default the file's cases")
     c.add_argument("--solver", choices=("modal", "fe"), default="modal")
-    c.add_argument("--elements", type=int, default=None, help="FE solver: elements (default: convergence study)")
+    c.add_argument("--elements", type=int, default=None,
+                   help="FE solver: elements (default: three meshes and Richardson extrapolation)")
     c.add_argument("--json", action="store_true", help="print a JSON object keyed by case only")
     c.set_defaults(func=_cmd_critical)
 

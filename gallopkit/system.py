@@ -40,7 +40,7 @@ CASE_NAMES = {
     "2.i": "modal and plane coupling (w/o damper)",
     "2.ii": "xy coupled (w/o damper), no modal coupling",
     "2.iii": "y uncoupled (w/o damper)",
-    "full": "every coordinate, exact basis (beyond the paper)",
+    "full": "every coordinate kept (beyond the paper)",
 }
 
 

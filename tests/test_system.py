@@ -244,3 +244,17 @@ def test_bad_wind_speed_input():
         gallopkit.eigenvalues(load(), cases=["1.i"], wind_speed=[])
     with pytest.raises(ParameterError, match="case = '9.z'"):
         gallopkit.eigenvalues(load(), cases=["9.z"])
+
+
+def test_cli_critical_fe_json():
+    """`--solver fe`: the same keys plus elements and error_estimate; its case is `full`."""
+    r = subprocess.run([sys.executable, "-m", "gallopkit", "critical", str(PAPER), "--solver", "fe", "--json"],
+                       capture_output=True, text=True, check=True)
+    out = json.loads(r.stdout)
+    assert list(out) == ["full"]
+    fe = out["full"]
+    assert {"critical_wind_speed", "mode", "plane", "frequency", "reduced_velocity", "searched_up_to",
+            "elements", "error_estimate"} <= set(fe)
+    exact = critical_wind_speed(load("analysis.modal_method=exact"), "full")
+    assert fe["critical_wind_speed"] == pytest.approx(exact.speed, rel=1e-3)
+    assert fe["error_estimate"] < 1e-3 * fe["critical_wind_speed"]
