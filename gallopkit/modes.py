@@ -635,7 +635,7 @@ class RealShapeModes:
         return self.modal_constant(None)
 
     def modal_constant(self, I2=None):
-        """Classical :math:`g_n = 2 m_n(\lambda_n + \zeta_n\omega_n)`, :math:`m_n = m L/2` (I2 unused)."""
+        r"""Classical :math:`g_n = 2 m_n(\lambda_n + \zeta_n\omega_n)`, :math:`m_n = m L/2` (I2 unused)."""
         lam = self.eigenvalue
         m_n = self.mass_per_length * self.length / 2.0  # m * int sin^2 = m L / 2
         zeta_omega = -lam.real

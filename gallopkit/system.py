@@ -384,7 +384,10 @@ def critical_wind_speed(params: Params, case: str, *, n_modes: int | None = None
             grp = idx[np.abs(lam0[idx] - lam0[i]) <= 1e-9 * np.abs(lam0[i])]
             if grp[0] != i:
                 continue
-            mu, W = np.linalg.eig(sysm.A[np.ix_(grp, grp)])
+            if grp.size == 1:  # an isolated undamped coordinate: its slope is the diagonal of A
+                mu, W = sysm.A[grp, grp], np.ones((1, 1))
+            else:
+                mu, W = np.linalg.eig(sysm.A[np.ix_(grp, grp)])
             j = int(np.argmax(mu.real))
             if mu[j].real > 1e-14 * np.abs(mu).max() and (best is None or mu[j].real > best[0]):
                 best = (mu[j].real, grp[int(np.argmax(np.abs(W[:, j])))])
