@@ -1,0 +1,856 @@
+r"""Finite-element verification model of the cable with dampers and quasi-steady wind (issue 4).
+
+An independent check on the modal analysis of :mod:`gallopkit.system`: the cable of both
+planes x and y is discretised directly, with no mode shapes, so that a modal critical speed
+can be compared with a mesh-converged one. The FE model shares with the modal code only the
+parameter objects (:mod:`gallopkit.params`, with :func:`gallopkit.modes.damper_coefficient`
+resolving a damper's ``'optimal'`` coefficient into a number) and the functions of the wind
+profile and the aerodynamic coefficients (:mod:`gallopkit.wind`, :mod:`gallopkit.aero`);
+its comparison band, too, comes from the FE model itself (below).
+
+Model (theory.md sections 2 and 4)
+----------------------------------
+Eq. (1) in each plane, with the damper's point force of the jump condition Eq. (3) and the
+fixed ends of Eq. (2), and the linearised quasi-steady force of Eq. (23) coupling the planes:
+
+.. math:: \mathbf M\ddot{\mathbf q} + \bigl(\mathbf C_d + U_e\hat{\mathbf C}\bigr)\dot{\mathbf q}
+          + \mathbf K\mathbf q = \mathbf 0 .
+
+- Elements: 3-node quadratic Lagrange taut-string elements (nodes at the ends and the
+  midpoint), stiffness :math:`\int T N_i' N_j' dz` and consistent mass
+  :math:`\int m N_i N_j dz` (both exact in closed form). Eigenvalue errors fall as
+  :math:`h^4`.
+- Mesh: one mesh for both planes, with a node exactly at every damper position
+  ``d/L`` (``params.dampers``) and at every station of an ``aerodynamics.along_cable``
+  table; the segments between these breakpoints get element counts proportional to their
+  lengths, so the elements are as equal as possible (:func:`segment_counts`).
+- Dampers: the dashpot :math:`c` (``'optimal'`` resolved by
+  :func:`gallopkit.modes.damper_coefficient`, parameter handling only: the Krenk optimum
+  :math:`c = \sqrt{Tm}/(n\pi\,d/L)` of the tuned mode, no modal solution) on its node's
+  degree of freedom in its plane,
+  :math:`\mathbf C_d`, which is the weak form of the point force :math:`c\,\delta(z-d)\dot q`
+  of Eq. (1).
+- Aerodynamic damping per unit reference speed, from the force per length
+  :math:`\mathbf f = -\tfrac12\rho U(z) b(z) \mathbf C_{a0}(z)\dot{\mathbf q}` (Eq. 23) with
+  :math:`U(z) = U_e\chi(z)` (Eq. 31):
+
+  .. math:: \hat C_{(\alpha,i),(\beta,j)} = \tfrac12\rho\int_0^L \chi(z)\,b(z)\,
+            C_{a0,\alpha\beta}(z)\,N_i(z)N_j(z)\,dz ,
+
+  the FE counterpart of the modal matrix of Eq. (30), integrated by 5-point Gauss-Legendre
+  quadrature per element with the same functions as the modal code
+  (:func:`gallopkit.wind.profile_shape`, :func:`gallopkit.aero.coefficients_along`,
+  :func:`gallopkit.aero.damping_coefficient_matrix`).
+- Inherent damping: none. The modal code adds ``cable.structural_damping_ratio`` to each
+  complex damped mode (classical damping per mode of the damped basis); no damping matrix of
+  the FE model (Rayleigh, or classical in the undamped FE modes) reproduces that exactly, so
+  the FE model refuses a non-zero ratio rather than verify a different model.
+
+Eigenproblem
+------------
+With the state :math:`\mathbf x = [\mathbf q; \mathbf v]`, :math:`\mathbf v = \dot{\mathbf q}`,
+the first-order form is :math:`\dot{\mathbf x} = \mathbf S\mathbf x`,
+:math:`\mathbf S = [[\mathbf 0, \mathbf I], [-\mathbf M^{-1}\mathbf K, -\mathbf M^{-1}\mathbf C]]`
+(a companion linearisation, equivalent to the state form with :math:`\Gamma, H` of theory.md
+section 3). Its eigenvalues of smallest modulus are found by
+shift-invert about :math:`\sigma = 0` without forming :math:`\mathbf S`: ARPACK
+(:func:`scipy.sparse.linalg.eigs`, ``which='LM'``) iterates with
+
+.. math:: \mathbf S^{-1}\begin{bmatrix}\mathbf y_1\\ \mathbf y_2\end{bmatrix}
+          = \begin{bmatrix} -\mathbf K^{-1}(\mathbf M\mathbf y_2 + \mathbf C\mathbf y_1)\\
+          \mathbf y_1\end{bmatrix},
+
+which needs only the sparse factorisation of :math:`\mathbf K` (independent of the wind
+speed, factorised once per mesh).
+
+Comparison band
+---------------
+A modal analysis with N modes a plane sees only the modes of its basis. An FE system mode
+counts only when its angular frequency :math:`|\lambda|` lies in the band of its dominant
+plane, which is found from the FE model itself, on the mesh at hand (:func:`band_edges`): at
+zero wind the planes are uncoupled (:math:`\hat{\mathbf C}` is the only coupling), so the
+eigenproblem of each plane alone (its blocks of :math:`\mathbf M, \mathbf K, \mathbf C_d`)
+is solved at U = 0 by the shift-invert iteration below; its oscillatory eigenvalues
+(:math:`\operatorname{Im}\lambda > 0`), sorted by :math:`|\lambda|`, place the band edge at
+the midpoint between the N-th and (N+1)-th. The band then holds N oscillatory modes of each
+plane and the real eigenvalues below the edge of their plane: the non-oscillatory mode of a
+damper with :math:`\eta > 2` (:math:`\lambda = -\gamma c_s`, theory.md section 2), as in the
+exact modal basis; the second real FE eigenvalue, the discrete remnant of the dashpot on a
+node (:math:`|\lambda| \sim c/(m h)`), lies far above the edge and stays out. Their count
+(conjugates counted) sizes the ARPACK solves with wind. Only the representative of positive
+frequency of a conjugate pair is reported.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+import scipy.sparse as sp
+import xarray as xr
+from numpy.polynomial.legendre import leggauss
+from scipy.optimize import brentq, linear_sum_assignment
+from scipy.sparse.linalg import LinearOperator, eigs, splu
+
+from . import aero, wind
+from .modes import damper_coefficient
+from ._blas import single_blas_thread
+from .params import Params, apply_overrides, params_to_yaml, parse_params
+from .system import critical_wind_speed
+
+__all__ = [
+    "FEModel",
+    "FECriticalSpeed",
+    "segment_counts",
+    "assemble_fe",
+    "band_edges",
+    "fe_eigenvalues",
+    "default_elements",
+    "critical_wind_speed_fe",
+    "convergence_study",
+    "CONVERGENCE_ORDER",
+]
+
+#: Order of the eigenvalue (and critical speed) error of quadratic elements, h^4.
+CONVERGENCE_ORDER = 4
+
+_PLANES = ("x", "y")
+_GAUSS = leggauss(5)
+# Quadratic Lagrange element on [-1, 1], nodes -1, 0, 1: stiffness T/(3h) K0, mass m h/30 M0.
+_K0 = np.array([[7.0, -8.0, 1.0], [-8.0, 16.0, -8.0], [1.0, -8.0, 7.0]])
+_M0 = np.array([[4.0, 2.0, -1.0], [2.0, 16.0, 2.0], [-1.0, 2.0, 4.0]])
+
+
+def _shape_functions(xi: np.ndarray) -> np.ndarray:
+    """Quadratic Lagrange shape functions at local coordinates xi, shape (3, len(xi))."""
+    return np.array([0.5 * xi * (xi - 1.0), 1.0 - xi * xi, 0.5 * xi * (xi + 1.0)])
+
+
+def _companion_inverse(M, C, solve, n: int) -> LinearOperator:
+    r""":math:`\mathbf S^{-1}` of :math:`\mathbf M\ddot{\mathbf q} + \mathbf C\dot{\mathbf q} + \mathbf K\mathbf q = 0`
+    with `n` degrees of freedom, `solve` applying :math:`\mathbf K^{-1}` (module docstring)."""
+
+    def matvec(y):
+        y = np.asarray(y).ravel()
+        return np.concatenate([-solve(M @ y[n:] + C @ y[:n]), y[:n]])
+
+    return LinearOperator((2 * n, 2 * n), matvec=matvec, dtype=float)
+
+
+def _is_real(lam: np.ndarray) -> np.ndarray:
+    """Eigenvalues of S that are real (ARPACK returns a real one with a zero or rounding-level imaginary part)."""
+    return np.abs(lam.imag) <= 1e-12 * np.abs(lam)
+
+
+def _check_case(case: str) -> None:
+    if case != "full":
+        raise ValueError(
+            f"case = {case!r}: the FE model supports only 'full' (both planes, the dampers of the "
+            "file, every mode); a cable without dampers is 'full' on params with dampers = ()")
+
+
+def _check_params(params: Params) -> None:
+    zs = params.cable.structural_damping_ratio
+    if zs != 0.0:
+        raise ValueError(
+            f"cable.structural_damping_ratio = {zs}: the FE model has no inherent damping, allowed is 0 "
+            "(the modal code's per-mode classical damping of the damped modes has no FE damping matrix "
+            "that reproduces it; see the gallopkit.fe module docstring)")
+    wind.check_profile(params)
+
+
+# ---------------------------------------------------------------------------------------
+# Mesh and matrices
+def segment_counts(params: Params, elements: int) -> tuple[np.ndarray, np.ndarray]:
+    """Breakpoints [m] and the element count of each segment between them.
+
+    The breakpoints are the ends, the dampers (a node at each, for the point force of
+    Eq. 3) and the stations of ``aerodynamics.along_cable`` (where the linearly interpolated
+    coefficients have kinks, so the Gauss quadrature of every element sees a smooth
+    integrand).
+
+    Parameters
+    ----------
+    params : Params
+    elements : int
+        Target number of elements along the cable (per plane), >= the number of segments.
+
+    Returns
+    -------
+    breaks : ndarray, shape (n_segments + 1,)
+        0, the damper positions d, the table stations and L [m], increasing.
+    counts : int ndarray, shape (n_segments,)
+        Elements per segment, proportional to its length, at least 1; their sum is the
+        actual element count (within one per segment of `elements`).
+    """
+    L = params.cable.length
+    table = params.aerodynamics.along_cable or ()
+    breaks = np.array(sorted({0.0, L, *[d.position * L for d in params.dampers], *[r.z_over_L * L for r in table]}))
+    if not isinstance(elements, (int, np.integer)) or isinstance(elements, bool) or elements < breaks.size - 1:
+        raise ValueError(
+            f"elements = {elements!r}: allowed is an integer >= {breaks.size - 1} "
+            "(at least one element between consecutive breakpoints: ends, dampers, table stations)")
+    counts = np.maximum(1, np.rint(elements * np.diff(breaks) / L)).astype(int)
+    return breaks, counts
+
+
+@dataclass(frozen=True)
+class FEModel:
+    r"""The assembled FE model: :math:`\mathbf M\ddot{\mathbf q} + (\mathbf C_d + U_e\hat{\mathbf C})
+    \dot{\mathbf q} + \mathbf K\mathbf q = 0` (module docstring).
+
+    Degrees of freedom: the free nodes (ends fixed, Eq. 2) of plane x, then of plane y.
+
+    Attributes
+    ----------
+    z : ndarray, shape (n_free,)
+        Positions of the free nodes [m].
+    elements : int
+        Quadratic elements along the cable (per plane).
+    mass : sparse matrix, shape (2 n_free, 2 n_free)
+        Consistent mass :math:`\mathbf M` [kg].
+    stiffness : sparse matrix
+        :math:`\mathbf K` [N/m], from the tension.
+    damper_damping : sparse matrix
+        :math:`\mathbf C_d` [N s/m], the dashpots on their nodes (Eqs. 1, 3).
+    aero_damping : sparse matrix
+        :math:`\hat{\mathbf C}` [N s^2/m^2], aerodynamic damping per unit U(z_e) (Eq. 23).
+    plane : ndarray of str, shape (2 n_free,)
+        Plane of each degree of freedom.
+    """
+
+    z: np.ndarray
+    elements: int
+    mass: sp.csr_matrix
+    stiffness: sp.csr_matrix
+    damper_damping: sp.csr_matrix
+    aero_damping: sp.csr_matrix
+    plane: np.ndarray
+    _stiffness_lu: object = field(repr=False, compare=False)  # splu of K, for S^-1
+    _bands: dict = field(default_factory=dict, repr=False, compare=False)  # n_modes -> (edges, count), _band
+
+    @property
+    def size(self) -> int:
+        """Degrees of freedom of both planes."""
+        return int(self.plane.size)
+
+    def damping(self, wind_speed: float) -> sp.csr_matrix:
+        r""":math:`\mathbf C_d + U_e\hat{\mathbf C}` [N s/m] at the reference wind speed U(z_e) [m/s]."""
+        return (self.damper_damping + float(wind_speed) * self.aero_damping).tocsr()
+
+    def inverse_state_operator(self, wind_speed: float) -> LinearOperator:
+        r""":math:`\mathbf S^{-1}` as a linear operator on states :math:`[\mathbf q; \mathbf v]` (module docstring)."""
+        return _companion_inverse(self.mass, self.damping(wind_speed), self._stiffness_lu.solve, self.size)
+
+
+def assemble_fe(params: Params, elements: int, *, counts: np.ndarray | None = None) -> FEModel:
+    """Assemble the FE matrices of both planes (module docstring).
+
+    Parameters
+    ----------
+    params : Params
+        ``cable.structural_damping_ratio`` must be 0 (module docstring).
+    elements : int
+        Target number of quadratic elements along the cable, see :func:`segment_counts`.
+    counts : int array_like, optional
+        Elements per segment between the breakpoints of :func:`segment_counts`, overriding
+        `elements` (for nested meshes: doubling every count halves every element).
+
+    Returns
+    -------
+    FEModel
+    """
+    _check_params(params)
+    breaks, auto = segment_counts(params, elements)
+    counts = auto if counts is None else np.asarray(counts, dtype=int)
+    if counts.shape != auto.shape or (counts < 1).any():
+        raise ValueError(f"counts = {counts.tolist()}: allowed are {auto.size} integers >= 1, one per segment")
+    cab = params.cable
+    # element end points, segment by segment, so every breakpoint (damper, table station) is a node exactly
+    ends = np.concatenate([np.linspace(a, b, k + 1)[:-1] for a, b, k in zip(breaks[:-1], breaks[1:], counts)]
+                          + [breaks[-1:]])
+    n_el = ends.size - 1
+    h = np.diff(ends)
+    z_nodes = np.empty(2 * n_el + 1)
+    z_nodes[0::2] = ends
+    z_nodes[1::2] = 0.5 * (ends[:-1] + ends[1:])
+    conn = 2 * np.arange(n_el)[:, None] + np.arange(3)[None, :]  # (n_el, 3) node indices
+    rows = np.repeat(conn, 3, axis=1).ravel()
+    cols = np.tile(conn, (1, 3)).ravel()
+    n_nodes = z_nodes.size
+
+    def assemble(local):  # local: (n_el, 3, 3)
+        A = sp.coo_matrix((local.ravel(), (rows, cols)), shape=(n_nodes, n_nodes)).tocsr()
+        return A[1:-1, 1:-1]  # fixed ends, Eq. (2)
+
+    Kp = assemble(cab.tension / (3.0 * h)[:, None, None] * _K0)
+    Mp = assemble(cab.mass_per_length * h[:, None, None] / 30.0 * _M0)
+    # aerodynamic damping per unit U(z_e), Gauss quadrature per element
+    xi, wg = _GAUSS
+    N = _shape_functions(xi)  # (3, n_gauss)
+    zg = 0.5 * (ends[:-1, None] + ends[1:, None]) + 0.5 * h[:, None] * xi[None, :]  # (n_el, n_gauss)
+    co = aero.coefficients_along(params, zg)
+    Ca = aero.damping_coefficient_matrix(co["drag"], co["lift"], co["drag_slope"], co["lift_slope"],
+                                         params.wind.angle)  # (n_el, n_gauss, 2, 2)
+    weight = 0.5 * params.wind.air_density * wind.profile_shape(params, zg) * co["width"] * (0.5 * h[:, None] * wg)
+    blocks = [[assemble(np.einsum("eg,eg,ig,jg->eij", weight, Ca[..., al, be], N, N)) for be in (0, 1)]
+              for al in (0, 1)]
+    Chat = sp.bmat(blocks, format="csr")
+    nf = n_nodes - 2
+    z_free = z_nodes[1:-1]
+    rows_d, vals_d = [], []
+    for d in params.dampers:
+        node = int(np.flatnonzero(z_free == d.position * cab.length)[0])
+        rows_d.append(_PLANES.index(d.plane) * nf + node)
+        vals_d.append(damper_coefficient(params, d))
+    Cd = sp.csr_matrix((vals_d, (rows_d, rows_d)), shape=(2 * nf, 2 * nf))
+    K = sp.block_diag([Kp, Kp], format="csr")
+    M = sp.block_diag([Mp, Mp], format="csr")
+    return FEModel(z_free, int(n_el), M, K, Cd, Chat, np.repeat(np.array(_PLANES), nf), splu(K.tocsc()))
+
+
+# ---------------------------------------------------------------------------------------
+# Band and eigenvalues
+def _check_n_modes(n_modes) -> None:
+    if not isinstance(n_modes, (int, np.integer)) or isinstance(n_modes, bool) or n_modes < 1:
+        raise ValueError(f"n_modes = {n_modes!r}: allowed is an integer >= 1 (modes a plane)")
+
+
+def _zero_wind_plane(model: FEModel, plane: str, n_modes: int) -> np.ndarray:
+    """Eigenvalues of S of one plane alone at zero wind (its blocks of M, K, C_d), every one
+    of modulus up to beyond the (n_modes + 1)-th oscillatory one, sorted by modulus."""
+    idx = np.flatnonzero(model.plane == plane)
+    n = idx.size
+    M = model.mass[idx][:, idx]
+    K = model.stiffness[idx][:, idx]
+    C = model.damper_damping[idx][:, idx]
+    op = _companion_inverse(M, C, splu(K.tocsc()).solve, n)
+    n_state = 2 * n
+    v0 = np.random.default_rng(0).standard_normal(n_state)  # reproducible start vector
+    k = min(n_state - 2, 2 * (n_modes + 1) + 4)
+    while True:
+        mu, _ = eigs(op, k=k, which="LM", ncv=min(n_state, max(2 * k + 1, k + 40)), tol=1e-13, v0=v0)
+        lam = 1.0 / mu
+        # the eigenvalues at the largest modulus may be half a conjugate pair: trust those below it
+        reach = np.abs(lam).max()
+        lam = lam[np.abs(lam) < reach * (1.0 - 1e-9)]
+        if np.sum((lam.imag > 0) & ~_is_real(lam)) > n_modes:
+            return lam[np.argsort(np.abs(lam), kind="stable")]
+        if k == n_state - 2:
+            raise ValueError(
+                f"elements = {model.elements}: the mesh has fewer than n_modes + 1 = {n_modes + 1} oscillatory "
+                f"modes of plane {plane} below |lambda| = {reach:.4g} rad/s; refine the mesh or narrow the band "
+                "(n_modes)")
+        k = min(n_state - 2, int(1.5 * k) + 2)
+
+
+def _band(model: FEModel, n_modes: int) -> tuple[dict[str, float], int]:
+    """Band edges of the planes [rad/s] (:func:`band_edges`) and the eigenvalues of S in the
+    band at zero wind (conjugates counted), from the FE model's own zero-wind solve; cached
+    on the model per `n_modes`."""
+    _check_n_modes(n_modes)
+    n_modes = int(n_modes)
+    if n_modes not in model._bands:
+        edges, count = {}, 0
+        for p in _PLANES:
+            lam = _zero_wind_plane(model, p, n_modes)
+            real = _is_real(lam)
+            w = np.abs(lam[(lam.imag > 0) & ~real])  # sorted
+            edges[p] = float(0.5 * (w[n_modes - 1] + w[n_modes]))
+            below = np.abs(lam) < edges[p]
+            count += 2 * int(np.sum(below & (lam.imag > 0) & ~real)) + int(np.sum(below & real))
+        model._bands[n_modes] = (edges, count)
+    return model._bands[n_modes]
+
+
+def band_edges(params: Params, n_modes: int, model: FEModel | int) -> dict[str, float]:
+    r"""Upper edge of the comparison band of each plane [rad/s] (module docstring).
+
+    The midpoint between :math:`|\lambda_N|` and :math:`|\lambda_{N+1}|` of the oscillatory
+    eigenvalues (:math:`\operatorname{Im}\lambda > 0`) of the plane's FE model at zero wind
+    (with the plane's dampers, if any), where the planes are uncoupled, so each is solved
+    alone. No modal solution enters: the edges belong to the mesh.
+
+    Parameters
+    ----------
+    params : Params
+        The parameters (those `model` was assembled from, if a model is given).
+    n_modes : int
+        Modes a plane N of the modal analysis compared with, >= 1.
+    model : FEModel or int
+        The FE model whose band is sought, or an element count to assemble it from `params`
+        (:func:`assemble_fe`). The result is cached on the model.
+    """
+    _check_n_modes(n_modes)
+    if not isinstance(model, FEModel):
+        model = assemble_fe(params, model)
+    return dict(_band(model, n_modes)[0])
+
+
+@dataclass(frozen=True)
+class _Eigen:
+    """In-band eigenvalues (positive frequency or real) and their dominant planes."""
+
+    eigenvalue: np.ndarray
+    plane: np.ndarray
+
+
+def _eigen(model: FEModel, wind_speed: float, edges: dict[str, float], expected: int,
+           n_eig: int | None = None) -> _Eigen:
+    r"""In-band eigenvalues of the FE model at U(z_e) [m/s], with the planes of their eigenvectors.
+
+    `edges` are the band edges of the planes [rad/s] (:func:`band_edges`), `expected` the
+    eigenvalues in the band at zero wind (conjugates counted, :func:`_band`), `n_eig` as in
+    :func:`fe_eigenvalues`. The dominant plane of an eigenvector is the one of larger
+    mass-weighted displacement norm :math:`\mathbf q_\alpha^H\mathbf M\mathbf q_\alpha`.
+    """
+    n_state = 2 * model.size
+    w_max = max(edges.values())
+    if n_eig is not None and (not isinstance(n_eig, (int, np.integer)) or not 1 <= n_eig < n_state - 1):
+        raise ValueError(f"n_eig = {n_eig!r}: allowed is an integer from 1 to {n_state - 2} for this mesh")
+    k = min(n_state - 2, expected + 8) if n_eig is None else int(n_eig)
+    op = model.inverse_state_operator(wind_speed)
+    v0 = np.random.default_rng(0).standard_normal(n_state)  # reproducible start vector
+    while True:
+        mu, X = eigs(op, k=k, which="LM", ncv=min(n_state, max(2 * k + 1, k + 40)), tol=1e-13, v0=v0)
+        lam = 1.0 / mu
+        reach = np.abs(lam).max()
+        if reach > w_max:
+            break
+        if n_eig is not None:
+            raise ValueError(
+                f"n_eig = {k}: these eigenvalues reach |lambda| = {reach:.4g} rad/s only, short of the band "
+                f"edge {w_max:.4g} rad/s; allowed is a count that reaches beyond the band (or None)")
+        if k == n_state - 2:
+            raise ValueError(
+                f"elements = {model.elements}: the mesh's eigenvalues reach |lambda| = {reach:.4g} rad/s only, "
+                f"short of the band edge {w_max:.4g} rad/s; refine the mesh or narrow the band (n_modes)")
+        k = min(n_state - 2, int(1.5 * k) + 2)
+    n = model.size
+    Q = X[:n]
+    mq = model.mass @ Q
+    norms = np.real(np.conj(Q) * mq)
+    nx = norms[model.plane == "x"].sum(axis=0)
+    ny = norms[model.plane == "y"].sum(axis=0)
+    plane = np.where(nx >= ny, "x", "y")
+    edge = np.where(plane == "x", edges["x"], edges["y"])
+    real = _is_real(lam)
+    keep = (np.abs(lam) <= edge) & ((lam.imag > 0) | real)
+    lam = np.where(real, lam.real + 0j, lam)
+    order = np.lexsort((lam.real[keep], lam.imag[keep]))
+    idx = np.flatnonzero(keep)[order]
+    return _Eigen(lam[idx], plane[idx])
+
+
+@single_blas_thread
+def fe_eigenvalues(params: Params, wind_speed: float, elements: int, n_eig: int | None = None,
+                   case: str = "full", *, n_modes: int | None = None) -> np.ndarray:
+    r"""FE system eigenvalues [1/s] in the comparison band at the reference wind speed U(z_e).
+
+    Parameters
+    ----------
+    params : Params
+        ``cable.structural_damping_ratio`` must be 0 (module docstring).
+    wind_speed : float
+        U(z_e) [m/s], >= 0.
+    elements : int
+        Quadratic elements along the cable, :func:`segment_counts`.
+    n_eig : int, optional
+        Eigenvalues of smallest modulus that ARPACK computes (conjugates counted); they must
+        reach beyond the band. Default: the band's count at zero wind (:func:`band_edges`) + 8,
+        grown until the band is covered.
+    case : str
+        Only ``'full'``.
+    n_modes : int, optional
+        The band: modes a plane of the modal analysis compared with (:func:`band_edges`);
+        default ``params.analysis.n_modes``.
+
+    Returns
+    -------
+    complex ndarray
+        One eigenvalue per conjugate pair (positive frequency) and the real ones, sorted by
+        frequency (real modes first, then by growth rate).
+    """
+    _check_case(case)
+    _check_params(params)
+    U = _check_speed(wind_speed)
+    n_modes = params.analysis.n_modes if n_modes is None else n_modes
+    _check_n_modes(n_modes)
+    model = assemble_fe(params, elements)
+    edges, expected = _band(model, n_modes)
+    return _eigen(model, U, edges, expected, n_eig).eigenvalue
+
+
+def _check_speed(wind_speed) -> float:
+    U = float(wind_speed)
+    if not (math.isfinite(U) and U >= 0.0):
+        raise ValueError(f"wind_speed = {wind_speed!r}: allowed is a finite speed >= 0 [m/s]")
+    return U
+
+
+# ---------------------------------------------------------------------------------------
+# Critical wind speed
+@dataclass(frozen=True)
+class FECriticalSpeed:
+    """Onset of galloping in the FE model (fields as :class:`gallopkit.system.CriticalSpeed`).
+
+    Attributes
+    ----------
+    case : str
+        ``'full'``.
+    speed : float or None
+        Critical U(z_e) [m/s] (Richardson-extrapolated for a mesh study); None when stable
+        up to `searched_up_to`; 0 when the cable gallops at any wind (an in-band mode
+        undamped at zero wind that the wind destabilises).
+    system_mode : int or None
+        Frequency rank at onset among the in-band eigenvalues of positive frequency (the
+        modal code's numbering at zero wind); None for a real eigenvalue.
+    structural_mode : int or None
+        Frequency rank at onset within the dominant plane (the structural mode n of the
+        modal basis), 0 for a real (non-oscillatory) eigenvalue.
+    plane : str or None
+        Dominant plane 'x' or 'y', by the mass-weighted displacement norms of the eigenvector.
+    frequency : float or None
+        Damped frequency at onset [Hz].
+    reduced_velocity : float or None
+        U(z_e)/(f b) at onset [-].
+    searched_up_to : float
+        Upper end of the search, ``analysis.wind_speed.stop`` [m/s].
+    quasi_steady_doubtful : bool
+        reduced_velocity below ``analysis.reduced_velocity_threshold``, or speed 0.
+    elements : int
+        Quadratic elements along the cable (per plane) of the finest mesh.
+    error_estimate : float or None
+        For a mesh study, ``|extrapolated - finest|`` [m/s], the discretisation error
+        (``inf`` when the meshes disagree on whether the cable gallops in the range); None
+        for a single mesh.
+    """
+
+    case: str
+    speed: float | None
+    system_mode: int | None
+    structural_mode: int | None
+    plane: str | None
+    frequency: float | None
+    reduced_velocity: float | None
+    searched_up_to: float
+    quasi_steady_doubtful: bool
+    elements: int
+    error_estimate: float | None
+
+    def as_dict(self) -> dict:
+        """The keys of :meth:`gallopkit.system.CriticalSpeed.as_dict`, plus ``elements`` and
+        ``error_estimate``."""
+        return {
+            "critical_wind_speed": self.speed,
+            "mode": self.system_mode,
+            "structural_mode": self.structural_mode,
+            "plane": self.plane,
+            "frequency": self.frequency,
+            "reduced_velocity": self.reduced_velocity,
+            "quasi_steady_doubtful": self.quasi_steady_doubtful,
+            "searched_up_to": self.searched_up_to,
+            "elements": self.elements,
+            "error_estimate": self.error_estimate,
+        }
+
+
+def _growth(e: _Eigen) -> float:
+    return float(e.eigenvalue.real.max())
+
+
+def _match(a: _Eigen, b: _Eigen) -> tuple[np.ndarray, np.ndarray]:
+    """Branches of two nearby speeds matched by nearest eigenvalue: index arrays (ia, ib)."""
+    return linear_sum_assignment(np.abs(a.eigenvalue[:, None] - b.eigenvalue[None, :]))
+
+
+def _next_speed(prev: tuple[float, _Eigen], cur: tuple[float, _Eigen], stop: float) -> float:
+    """Next speed of the bracketing search: 1.05 times the nearest zero crossing predicted by
+    the secant of each rising branch, at least stop/1000 and at most stop/10 on from the
+    current speed, never beyond stop."""
+    (U0, e0), (U1, e1) = prev, cur
+    i1, i0 = _match(e1, e0)
+    re1 = e1.eigenvalue.real[i1]
+    slope = (re1 - e0.eigenvalue.real[i0]) / (U1 - U0)
+    rising = slope > 0
+    step = 1.05 * float(np.min(-re1[rising] / slope[rising])) if rising.any() else stop / 10.0
+    return min(U1 + min(max(step, stop / 1000.0), stop / 10.0), stop)
+
+
+def _hump(prev: tuple[float, _Eigen], cur: tuple[float, _Eigen], new: tuple[float, _Eigen]) -> bool:
+    """True if the quadratic through the growth rates of a branch at the three speeds
+    exceeds 0 between the last two (a branch that rises above zero and falls back between
+    two steps)."""
+    (U0, e0), (U1, e1), (U2, e2) = prev, cur, new
+    a1, a0 = _match(e1, e0)
+    b1, b2 = _match(e1, e2)
+    common, ia, ib = np.intersect1d(a1, b1, return_indices=True)
+    r0, r1, r2 = e0.eigenvalue.real[a0[ia]], e1.eigenvalue.real[common], e2.eigenvalue.real[b2[ib]]
+    u = np.linspace(U1, U2, 17)[:, None]
+    quad = (r0 * (u - U1) * (u - U2) / ((U0 - U1) * (U0 - U2)) + r1 * (u - U0) * (u - U2) / ((U1 - U0) * (U1 - U2))
+            + r2 * (u - U0) * (u - U1) / ((U2 - U0) * (U2 - U1)))
+    return bool((quad > 0.0).any())
+
+
+def _onset(model: FEModel, params: Params, edges: dict[str, float], expected: int, rtol: float,
+           near: tuple[float, float] | None = None):
+    """Critical speed on one mesh: (speed or None, in-band eigen-solution at onset or None).
+
+    Steps from U = 0 (and U = stop * 1e-6, below which a positive growth rate is reported
+    as galloping at any wind) with :func:`_next_speed`, halving a step while :func:`_hump`
+    sees a branch peak above zero within it, until the largest growth rate of the band
+    changes sign, then Brent's method to `rtol`. With `near` = (speed, relative
+    half-width) from a coarser mesh, Brent's method starts from that bracket when the
+    growth rate changes sign across it (the coarser mesh's search having shown the cable
+    stable below it); otherwise the search steps from U = 0.
+    """
+    stop = float(params.analysis.wind_speed.stop)
+    memo: dict[float, _Eigen] = {}
+
+    def solve(U):
+        if U not in memo:
+            memo[U] = _eigen(model, U, edges, expected)
+        return memo[U]
+
+    def refine(lo, hi):
+        Uc = float(brentq(lambda u: _growth(solve(u)), lo, hi, xtol=1e-12 * stop, rtol=rtol))
+        return Uc, solve(Uc)
+
+    if near is not None:
+        lo, hi = near[0] * (1.0 - near[1]), min(near[0] * (1.0 + near[1]), stop)
+        if _growth(solve(lo)) < 0.0 < _growth(solve(hi)):
+            return refine(lo, hi)
+    prev, cur = (0.0, solve(0.0)), (1e-6 * stop, solve(1e-6 * stop))
+    if _growth(cur[1]) > 0.0:
+        return 0.0, cur[1]
+    while True:
+        U = _next_speed(prev, cur, stop)
+        while _growth(solve(U)) <= 0.0 and U - cur[0] > stop / 1000.0 and _hump(prev, cur, (U, solve(U))):
+            U = 0.5 * (cur[0] + U)
+        if _growth(solve(U)) > 0.0:
+            return refine(cur[0], U)
+        if U >= stop:
+            return None, None
+        prev, cur = cur, (U, solve(U))
+
+
+def _describe(params: Params, speed, e: _Eigen | None, elements: int, error) -> FECriticalSpeed:
+    stop = float(params.analysis.wind_speed.stop)
+    if speed is None:
+        return FECriticalSpeed("full", None, None, None, None, None, None, stop, False, elements, error)
+    lam = e.eigenvalue
+    i = int(np.argmax(lam.real))
+    osc = lam.imag > 0
+    plane = str(e.plane[i])
+    if osc[i]:
+        system_mode = int(np.sum(osc & (lam.imag <= lam.imag[i])))
+        structural_mode = int(np.sum(osc & (e.plane == plane) & (lam.imag <= lam.imag[i])))
+    else:
+        system_mode, structural_mode = None, 0
+    f = float(lam[i].imag / (2.0 * math.pi))
+    rv = float(speed / (f * params.cable.width)) if f > 0 else None
+    doubtful = speed == 0.0 or (rv is not None and rv < params.analysis.reduced_velocity_threshold)
+    return FECriticalSpeed("full", speed, system_mode, structural_mode, plane, f, rv, stop, bool(doubtful),
+                           elements, error)
+
+
+def default_elements(n_modes: int) -> int:
+    """Elements of the coarsest mesh of a mesh study for a band of `n_modes` modes a plane:
+    4 (N + 1), four quadratic elements per half-wave of mode N + 1, the first above the band."""
+    return 4 * (n_modes + 1)
+
+
+@single_blas_thread
+def critical_wind_speed_fe(params: Params, case: str = "full", elements: int | None = None,
+                           n_modes: int | None = None, *, levels: int = 3, rtol: float = 1e-7) -> FECriticalSpeed:
+    r"""Critical reference wind speed U_cr(z_e) of the FE model: the smallest U(z_e) > 0 where
+    the largest growth rate of the in-band eigenvalues crosses zero (theory.md section 5).
+
+    Parameters
+    ----------
+    params : Params
+        ``cable.structural_damping_ratio`` must be 0 (module docstring).
+    case : str
+        Only ``'full'``.
+    elements : int, optional
+        One mesh of this many quadratic elements: its plain value, ``error_estimate`` None.
+        Default: a mesh study of `levels` nested meshes from :func:`default_elements`, each
+        halving every element, and Richardson extrapolation of the two finest,
+        :math:`U_\infty = U_h + (U_h - U_{2h})/(2^4 - 1)` (errors :math:`\propto h^4`),
+        ``error_estimate`` :math:`|U_\infty - U_h|` (the discretisation error; the root
+        finding adds at most `rtol` :math:`U`).
+    n_modes : int, optional
+        The band: modes a plane of the modal analysis compared with (:func:`band_edges`);
+        default ``params.analysis.n_modes``.
+    levels : int
+        Meshes of the study, >= 2.
+    rtol : float
+        Relative tolerance of the root finding (Brent), from 1e-12 to 1e-3.
+
+    Returns
+    -------
+    FECriticalSpeed
+        Mode, plane and frequency at onset are those of the finest mesh.
+
+    Notes
+    -----
+    The search of one mesh steps from U = 0 to the first sign change of the largest growth
+    rate, each step 1.05 times the nearest zero crossing predicted by the secants of the
+    rising branches (between stop/1000 and stop/10) and halved while the quadratic through
+    a branch's last three growth rates peaks above zero within it, then refines by Brent's
+    method. In a
+    mesh study each finer mesh first tries a bracket about the previous mesh's speed (1 %,
+    then 16 times the last change) and steps from U = 0 when the growth rate does not
+    change sign across it.
+    """
+    _check_case(case)
+    _check_params(params)
+    n_modes = params.analysis.n_modes if n_modes is None else n_modes
+    _check_n_modes(n_modes)
+    if not isinstance(levels, int) or isinstance(levels, bool) or levels < 2:
+        raise ValueError(f"levels = {levels!r}: allowed is an integer >= 2 (meshes of the study)")
+    if not (isinstance(rtol, float) and 1e-12 <= rtol <= 1e-3):
+        raise ValueError(f"rtol = {rtol!r}: allowed is a float from 1e-12 to 1e-3")
+    if elements is not None:
+        model = assemble_fe(params, elements)
+        speed, e = _onset(model, params, *_band(model, n_modes), rtol)
+        return _describe(params, speed, e, model.elements, None)
+    base = default_elements(n_modes)
+    _, counts = segment_counts(params, base)
+    speeds: list[float | None] = []
+    for level in range(levels):
+        model = assemble_fe(params, base, counts=counts * 2**level)
+        near = None
+        if level > 0 and speeds[-1]:
+            # 16 times the last change (errors ~ h^4), 1% after the coarsest mesh
+            width = 1e-2 if level == 1 else max(1e-5, 16.0 * abs(speeds[-1] - speeds[-2]) / speeds[-1])
+            near = (speeds[-1], width)
+        speed, e = _onset(model, params, *_band(model, n_modes), rtol, near)
+        speeds.append(speed)
+    if all(s is None for s in speeds):
+        return _describe(params, None, None, model.elements, None)
+    if any(s is None for s in speeds):
+        return _describe(params, speed, e, model.elements, math.inf)
+    extrapolated = speeds[-1] + (speeds[-1] - speeds[-2]) / (2**CONVERGENCE_ORDER - 1)
+    return _describe(params, extrapolated, e, model.elements, abs(extrapolated - speeds[-1]))
+
+
+# ---------------------------------------------------------------------------------------
+# Convergence of the modal analysis against the FE reference
+def _variant(params: Params, structural_damping_ratio: float) -> Params:
+    """`params` with ``cable.structural_damping_ratio`` replaced, validated."""
+    data = apply_overrides(params.model_dump(mode="json"),
+                           {"cable.structural_damping_ratio": float(structural_damping_ratio)})
+    return parse_params(data)
+
+
+@single_blas_thread
+def convergence_study(params: Params, n_modes_list=(2, 4, 6, 8, 10, 15, 20), methods=("asymptotic", "exact"),
+                      structural_damping_ratios=(0.0,), case: str = "full") -> xr.Dataset:
+    r"""Modal critical wind speed against the number of modes, with the FE reference.
+
+    For each inherent damping ratio, modal method and mode count N the modal critical speed
+    is :func:`gallopkit.system.critical_wind_speed` (`case`, N modes a plane); the FE
+    reference of N is :func:`critical_wind_speed_fe` (always the ``'full'`` model, mesh
+    study and Richardson extrapolation) with the band of N modes a plane, so both see the
+    same modes. For a case other than ``'full'`` the relative error therefore also holds
+    the case's simplifications. The FE model has no inherent damping (module docstring):
+    for a ratio > 0 the FE variables are NaN (or -1, '').
+
+    Parameters
+    ----------
+    params : Params
+    n_modes_list : sequence of int
+        Modes a plane N, each >= 1.
+    methods : sequence of str
+        Modal methods, 'asymptotic' (Eq. 13) and/or 'exact'.
+    structural_damping_ratios : sequence of float
+        ``cable.structural_damping_ratio`` values [-], each in [0, 1).
+    case : str
+        Modal case, one of :data:`gallopkit.params.CASES`.
+
+    Returns
+    -------
+    xarray.Dataset
+        dims (structural_damping_ratio, modal_method, n_modes): ``critical_wind_speed``
+        [m s-1] (NaN: stable up to ``analysis.wind_speed.stop``), ``critical_mode``,
+        ``critical_structural_mode`` (-1: stable), ``critical_plane`` ('' : stable) and
+        ``relative_error`` = (modal - FE)/FE [-] (NaN where either is stable or FE is 0 or
+        unavailable); dims (structural_damping_ratio, n_modes): ``fe_critical_wind_speed``,
+        ``fe_error_estimate`` [m s-1], ``fe_structural_mode``, ``fe_plane``,
+        ``fe_elements`` (finest mesh). attrs record the parameters (YAML) and the case.
+    """
+    n_list = tuple(n_modes_list)
+    if not n_list or any(not isinstance(n, (int, np.integer)) or isinstance(n, bool) or n < 1 for n in n_list):
+        raise ValueError(f"n_modes_list = {n_list!r}: allowed is a non-empty sequence of integers >= 1")
+    methods = tuple(methods)
+    if not methods or any(m not in ("asymptotic", "exact") for m in methods):
+        raise ValueError(f"methods = {methods!r}: allowed is a non-empty sequence of 'asymptotic' and 'exact'")
+    ratios = tuple(float(r) for r in structural_damping_ratios)
+    if not ratios:
+        raise ValueError("structural_damping_ratios = (): allowed is a non-empty sequence of ratios in [0, 1)")
+    variants = [_variant(params, r) for r in ratios]  # validates each ratio
+    shape = (len(ratios), len(methods), len(n_list))
+    speed = np.full(shape, np.nan)
+    mode = np.full(shape, -1, dtype=np.int32)
+    smode = np.full(shape, -1, dtype=np.int32)
+    plane = np.full(shape, "", dtype=object)
+    fshape = (len(ratios), len(n_list))
+    fe_speed = np.full(fshape, np.nan)
+    fe_err = np.full(fshape, np.nan)
+    fe_smode = np.full(fshape, -1, dtype=np.int32)
+    fe_plane = np.full(fshape, "", dtype=object)
+    fe_elements = np.full(fshape, -1, dtype=np.int32)
+    for a, pv in enumerate(variants):
+        for k, n in enumerate(n_list):
+            if ratios[a] == 0.0:
+                r = critical_wind_speed_fe(pv, "full", n_modes=int(n))
+                fe_elements[a, k] = r.elements
+                if r.speed is not None:
+                    fe_speed[a, k], fe_err[a, k] = r.speed, r.error_estimate
+                    fe_smode[a, k], fe_plane[a, k] = r.structural_mode, r.plane
+            for j, meth in enumerate(methods):
+                cs = critical_wind_speed(pv, case, n_modes=int(n), method=meth)
+                if cs.speed is not None:
+                    speed[a, j, k], plane[a, j, k] = cs.speed, cs.plane
+                    mode[a, j, k], smode[a, j, k] = cs.system_mode, cs.structural_mode
+    with np.errstate(invalid="ignore", divide="ignore"):
+        ref = np.where(fe_speed > 0.0, fe_speed, np.nan)[:, None, :]
+        rel = (speed - ref) / ref
+    dims = ("structural_damping_ratio", "modal_method", "n_modes")
+    fdims = ("structural_damping_ratio", "n_modes")
+    stable = {"flag_values": -1, "flag_meanings": "stable_in_range_or_not_computed"}
+    return xr.Dataset(
+        {
+            "critical_wind_speed": (dims, speed, {"units": "m s-1",
+                                                  "long_name": f"modal critical U_cr(z_e), case {case}"}),
+            "critical_mode": (dims, mode, {"units": "1", "long_name": "system mode at onset", **stable}),
+            "critical_structural_mode": (dims, smode, {"units": "1", "long_name": "dominant structural mode at onset",
+                                                       **stable}),
+            "critical_plane": (dims, plane.astype(str), {"long_name": "dominant plane at onset"}),
+            "relative_error": (dims, rel, {"units": "1", "long_name": "(modal - FE) / FE critical speed"}),
+            "fe_critical_wind_speed": (fdims, fe_speed, {
+                "units": "m s-1", "long_name": "FE critical U_cr(z_e), Richardson-extrapolated, band of n_modes"}),
+            "fe_error_estimate": (fdims, fe_err, {"units": "m s-1",
+                                                 "long_name": "|extrapolated - finest mesh| FE critical speed"}),
+            "fe_structural_mode": (fdims, fe_smode, {"units": "1", "long_name": "FE structural mode at onset",
+                                                     **stable}),
+            "fe_plane": (fdims, fe_plane.astype(str), {"long_name": "FE dominant plane at onset"}),
+            "fe_elements": (fdims, fe_elements, {"units": "1", "long_name": "quadratic elements of the finest mesh",
+                                                 **stable}),
+        },
+        coords={
+            "structural_damping_ratio": ("structural_damping_ratio", np.array(ratios),
+                                         {"units": "1", "long_name": "inherent damping ratio, every mode"}),
+            "modal_method": ("modal_method", np.array(methods, dtype=str),
+                             {"long_name": "modal method (not 'method', which xarray's sel reserves)"}),
+            "n_modes": ("n_modes", np.array(n_list, dtype=np.int32), {"long_name": "modes a plane N"}),
+        },
+        attrs={
+            "title": f"gallopkit modal convergence against the FE model: {params.name}",
+            "case": case,
+            "fe_case": "full",
+            "params": params_to_yaml(params),
+            "search_limit_m_s": float(params.analysis.wind_speed.stop),
+        },
+    )
