@@ -182,7 +182,7 @@ def sweep(params: Params, vary: Mapping[str, Sequence], case: str = "1.i", *, ou
             if progress:
                 _progress(fut)
             return fut.result()
-        return _stream(client, ds, Path(output), progress)
+        return _stream(client, ds, Path(output), progress, slab_points=8 * n_workers * ppc)
     finally:
         client.close()
         if cluster is not None:
@@ -219,21 +219,60 @@ def _progress(fut):
     progress(fut)
 
 
-def _stream(client, ds: xr.Dataset, path: Path, progress: bool) -> xr.Dataset:
-    """Write chunk by chunk into a temporary file beside `path`, then replace `path`."""
+def _stream(client, ds: xr.Dataset, path: Path, progress: bool, slab_points: int) -> xr.Dataset:
+    """Compute `ds` slab by slab along its first dimension and write each slab into a netCDF
+    file as it completes; two slabs are in flight at a time, so the client holds no more
+    than two slabs of results and graph whatever the size of the sweep. The file is written
+    beside `path` and replaces it only when complete."""
     import tempfile
 
+    import h5netcdf
+    import h5py
+
+    keys = list(ds.dims)
+    shape = [ds.sizes[k] for k in keys]
+    row = int(np.prod(shape[1:])) if len(shape) > 1 else 1
+    rows = max(1, slab_points // row)
+    slabs = [slice(i, min(i + rows, shape[0])) for i in range(0, shape[0], rows)]
+    names = list(ds.data_vars)
     path.parent.mkdir(parents=True, exist_ok=True)
     fd, tmp = tempfile.mkstemp(prefix=path.name + ".", suffix=".tmp", dir=path.parent)
     os.close(fd)
+    bar = None
+    if progress:
+        from tqdm.auto import tqdm
+
+        bar = tqdm(total=int(np.prod(shape)), unit="point", desc="sweep")
     try:
-        delayed = ds.to_netcdf(tmp, engine="h5netcdf", compute=False)
-        fut = client.compute(delayed)
-        if progress:
-            _progress(fut)
-        fut.result()
+        with h5netcdf.File(tmp, "w") as f:
+            f.attrs.update({k: v for k, v in ds.attrs.items()})
+            for k in keys:
+                f.dimensions[k] = ds.sizes[k]
+                v = f.create_variable(k, (k,), ds[k].dtype)
+                v[:] = ds[k].values
+                v.attrs.update(ds[k].attrs)
+            for n in names:
+                dt = h5py.string_dtype() if ds[n].dtype.kind == "U" else ds[n].dtype
+                v = f.create_variable(n, tuple(keys), dt)
+                v.attrs.update(ds[n].attrs)
+
+            def submit(sl):
+                return client.compute([ds[n].data[sl] for n in names])
+
+            pending = [(slabs[0], submit(slabs[0]))]
+            for k in range(len(slabs)):
+                if k + 1 < len(slabs):
+                    pending.append((slabs[k + 1], submit(slabs[k + 1])))
+                sl, futs = pending.pop(0)
+                for n, fut in zip(names, futs):
+                    val = fut.result()
+                    f.variables[n][sl] = val.astype(object) if val.dtype.kind == "U" else val
+                if bar is not None:
+                    bar.update((sl.stop - sl.start) * row)
         os.replace(tmp, path)
     finally:
+        if bar is not None:
+            bar.close()
         if os.path.exists(tmp):
             os.unlink(tmp)
     return xr.open_dataset(path, engine="h5netcdf")
