@@ -79,7 +79,7 @@ def bench_modal_vs_fe(quick):
 
     p = gallopkit.load_params(PAPER, ["analysis.modal_method=exact"])
     t_modal, r = best(lambda: critical_wind_speed(p, "full"), 3)
-    meshes = (40, 80, 160) if quick else (40, 80, 160, 320, 640)
+    meshes = (8, 12, 16, 24, 32, 48, 64, 96, 128)  # coarse to fine: the first within 0.1 % is matched
     rows = []
     for E in meshes:
         t0 = time.perf_counter()
@@ -167,6 +167,9 @@ def bench_sweeps(quick):
     cluster, client = _cluster(2)
     try:
         with tempfile.TemporaryDirectory() as tmp:
+            # a first small sweep pays the one-time imports and caches of the client
+            sweep(cheap, {"dampers.0.position": np.linspace(0.02, 0.12, 50)}, case="1.ii",
+                  scheduler=cluster.scheduler_address, progress=False, output=Path(tmp) / "warm.nc").close()
             for size in sizes:
                 k = int(round(size**0.5))
                 v = {"dampers.0.position": np.linspace(0.02, 0.12, k), "dampers.0.coefficient": np.linspace(1e5, 1e6, size // k)}
