@@ -161,13 +161,23 @@ def eigenvalues(params: Params, cases=None, wind_speed=None) -> xr.Dataset:
     return ds
 
 
+def temporary_beside(path: Path) -> str:
+    """A new empty file beside `path` for an atomic write, with the ordinary permissions of
+    the umask (mkstemp alone would leave 0600 after the final rename)."""
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(prefix=path.name + ".", suffix=".tmp", dir=path.parent)
+    os.close(fd)
+    umask = os.umask(0)
+    os.umask(umask)
+    os.chmod(tmp, 0o666 & ~umask)
+    return tmp
+
+
 def save(ds: xr.Dataset, path) -> Path:
     """Write `ds` to netCDF-4 (h5netcdf, complex values kept), atomically: a failed write
     leaves an existing file as it was."""
     path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=path.name + ".", suffix=".tmp", dir=path.parent)
-    os.close(fd)
+    tmp = temporary_beside(path)
     try:
         ds.to_netcdf(tmp, engine="h5netcdf", invalid_netcdf=True)
         os.replace(tmp, path)

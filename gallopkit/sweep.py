@@ -144,8 +144,6 @@ def sweep(params: Params, vary: Mapping[str, Sequence], case: str = "1.i", *, ou
         nothing goes unstable up to ``analysis.wind_speed.stop``), ``mode``,
         ``structural_mode`` (-1 where stable), ``plane`` and ``frequency`` [Hz].
     """
-    import dask.array as da
-
     vary = _check_vary(params, vary, case)
     keys = tuple(vary)
     shape = tuple(v.size for v in vary.values())
@@ -160,33 +158,58 @@ def sweep(params: Params, vary: Mapping[str, Sequence], case: str = "1.i", *, ou
             c = max(1, min(n, left))
             chunks.insert(0, c)
             left = max(1, left // n)
-        grids = np.meshgrid(*vary.values(), indexing="ij")
-        coords = {k: (k, v, {"long_name": f"varied parameter {k}"}) for k, v in vary.items()}
-        inputs = [xr.DataArray(da.from_array(g, chunks=tuple(chunks)), dims=keys, coords=coords) for g in grids]
-        res = _apply(inputs, params.model_dump(mode="json"), keys, case)
-        ds = xr.Dataset(
-            {
-                "critical_wind_speed": (keys, res[0].data, {"units": "m s-1", "long_name": "critical mean wind speed U_cr(z_e)"}),
-                "mode": (keys, res[1].data, {"units": "1", "long_name": "system mode that goes unstable",
-                                             "flag_values": -1, "flag_meanings": "stable_in_range"}),
-                "structural_mode": (keys, res[2].data, {"units": "1", "long_name": "dominant structural mode at onset",
-                                                        "flag_values": -1, "flag_meanings": "stable_in_range"}),
-                "plane": (keys, res[3].data, {"long_name": "dominant plane at onset ('' where stable)"}),
-                "frequency": (keys, res[4].data, {"units": "Hz", "long_name": "damped frequency at onset"}),
-            },
-            coords={k: (k, v, {"long_name": f"varied parameter {k}"}) for k, v in vary.items()},
-            attrs=_attrs(params, case, keys),
-        )
+        data = params.model_dump(mode="json")
+        attrs = _attrs(params, case, keys)
         if output is None:
-            fut = client.compute(ds)
+            res = _lazy(vary, data, case, tuple(chunks), slice(None))
+            fut = client.compute([r.data for r in res])
             if progress:
                 _progress(fut)
-            return fut.result()
-        return _stream(client, ds, Path(output), progress, slab_points=8 * n_workers * ppc)
+            return _dataset(vary, [f.result() for f in fut], attrs)
+        return _stream(client, vary, data, case, tuple(chunks), attrs, Path(output), progress,
+                       slab_points=8 * n_workers * ppc)
     finally:
         client.close()
         if cluster is not None:
             cluster.close()
+
+
+#: The output variables of a sweep: name -> (attrs); dtypes follow _block's outputs.
+_VARIABLES = {
+    "critical_wind_speed": {"units": "m s-1", "long_name": "critical mean wind speed U_cr(z_e)"},
+    "mode": {"units": "1", "long_name": "system mode that goes unstable", "flag_values": -1,
+             "flag_meanings": "stable_in_range"},
+    "structural_mode": {"units": "1", "long_name": "dominant structural mode at onset", "flag_values": -1,
+                        "flag_meanings": "stable_in_range"},
+    "plane": {"long_name": "dominant plane at onset ('' where stable)"},
+    "frequency": {"units": "Hz", "long_name": "damped frequency at onset"},
+}
+_DTYPES = tuple(np.dtype(t) for t in (np.float64, np.int32, np.int32, "<U1", np.float64))
+
+
+def _coords(vary):
+    return {k: (k, v, {"long_name": f"varied parameter {k}"}) for k, v in vary.items()}
+
+
+def _dataset(vary, arrays, attrs) -> xr.Dataset:
+    keys = tuple(vary)
+    return xr.Dataset({n: (keys, a, at) for (n, at), a in zip(_VARIABLES.items(), arrays)},
+                      coords=_coords(vary), attrs=attrs)
+
+
+def _lazy(vary, data, case, chunks, rows: slice):
+    """The five outputs over the grid rows `rows` of the first key, as lazy dask arrays.
+
+    Only these rows' grid exists in the client, so a streamed sweep never holds the whole grid.
+    """
+    import dask.array as da
+
+    keys = tuple(vary)
+    values = list(vary.values())
+    values[0] = values[0][rows]
+    grids = np.meshgrid(*values, indexing="ij")
+    inputs = [xr.DataArray(da.from_array(g, chunks=chunks), dims=keys) for g in grids]
+    return _apply(inputs, data, keys, case)
 
 
 def _apply(inputs, data, keys, case):
@@ -194,8 +217,7 @@ def _apply(inputs, data, keys, case):
     from functools import partial
 
     return xr.apply_ufunc(partial(_block, data, keys, case), *inputs, dask="parallelized",
-                          output_core_dims=[[]] * 5,
-                          output_dtypes=[float, np.int32, np.int32, "<U1", float])
+                          output_core_dims=[[]] * 5, output_dtypes=list(_DTYPES))
 
 
 def _attrs(params, case, keys):
@@ -219,25 +241,22 @@ def _progress(fut):
     progress(fut)
 
 
-def _stream(client, ds: xr.Dataset, path: Path, progress: bool, slab_points: int) -> xr.Dataset:
-    """Compute `ds` slab by slab along its first dimension and write each slab into a netCDF
-    file as it completes; two slabs are in flight at a time, so the client holds no more
-    than two slabs of results and graph whatever the size of the sweep. The file is written
-    beside `path` and replaces it only when complete."""
-    import tempfile
-
+def _stream(client, vary, data, case, chunks, attrs, path: Path, progress: bool, slab_points: int) -> xr.Dataset:
+    """Compute the sweep slab by slab along its first dimension and write each slab into a
+    netCDF file as it completes; two slabs are in flight at a time and each slab's graph is
+    built only when it is submitted, so the client holds no more than two slabs whatever the
+    size of the sweep. The file is written beside `path` and replaces it only when complete."""
     import h5netcdf
     import h5py
 
-    keys = list(ds.dims)
-    shape = [ds.sizes[k] for k in keys]
+    from .dataset import temporary_beside
+
+    keys = list(vary)
+    shape = [v.size for v in vary.values()]
     row = int(np.prod(shape[1:])) if len(shape) > 1 else 1
     rows = max(1, slab_points // row)
     slabs = [slice(i, min(i + rows, shape[0])) for i in range(0, shape[0], rows)]
-    names = list(ds.data_vars)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=path.name + ".", suffix=".tmp", dir=path.parent)
-    os.close(fd)
+    tmp = temporary_beside(path)
     bar = None
     if progress:
         from tqdm.auto import tqdm
@@ -245,26 +264,25 @@ def _stream(client, ds: xr.Dataset, path: Path, progress: bool, slab_points: int
         bar = tqdm(total=int(np.prod(shape)), unit="point", desc="sweep")
     try:
         with h5netcdf.File(tmp, "w") as f:
-            f.attrs.update({k: v for k, v in ds.attrs.items()})
-            for k in keys:
-                f.dimensions[k] = ds.sizes[k]
-                v = f.create_variable(k, (k,), ds[k].dtype)
-                v[:] = ds[k].values
-                v.attrs.update(ds[k].attrs)
-            for n in names:
-                dt = h5py.string_dtype() if ds[n].dtype.kind == "U" else ds[n].dtype
-                v = f.create_variable(n, tuple(keys), dt)
-                v.attrs.update(ds[n].attrs)
+            f.attrs.update(attrs)
+            for k, v in vary.items():
+                f.dimensions[k] = v.size
+                var = f.create_variable(k, (k,), v.dtype)
+                var[:] = v
+                var.attrs["long_name"] = f"varied parameter {k}"
+            for (n, at), dt in zip(_VARIABLES.items(), _DTYPES):
+                var = f.create_variable(n, tuple(keys), h5py.string_dtype() if dt.kind == "U" else dt)
+                var.attrs.update(at)
 
             def submit(sl):
-                return client.compute([ds[n].data[sl] for n in names])
+                return client.compute([r.data for r in _lazy(vary, data, case, chunks, sl)])
 
             pending = [(slabs[0], submit(slabs[0]))]
             for k in range(len(slabs)):
                 if k + 1 < len(slabs):
                     pending.append((slabs[k + 1], submit(slabs[k + 1])))
                 sl, futs = pending.pop(0)
-                for n, fut in zip(names, futs):
+                for n, fut in zip(_VARIABLES, futs):
                     val = fut.result()
                     f.variables[n][sl] = val.astype(object) if val.dtype.kind == "U" else val
                 if bar is not None:

@@ -258,3 +258,14 @@ def test_cli_critical_fe_json():
     exact = critical_wind_speed(load("analysis.modal_method=exact"), "full")
     assert fe["critical_wind_speed"] == pytest.approx(exact.speed, rel=1e-3)
     assert fe["error_estimate"] < 1e-3 * fe["critical_wind_speed"]
+
+
+def test_saved_file_has_ordinary_permissions(paper_ds, tmp_path):
+    import os
+    import stat
+
+    umask = os.umask(0)
+    os.umask(umask)
+    path = gallopkit.save(paper_ds, tmp_path / "p.nc")
+    assert stat.S_IMODE(os.stat(path).st_mode) == 0o666 & ~umask
+    assert not list(tmp_path.glob("*.tmp"))
