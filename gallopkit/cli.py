@@ -173,7 +173,8 @@ def build_parser():
     w.set_defaults(func=_cmd_sweep)
 
     r = sub.add_parser("run", help="regenerate the results (notebooks through papermill)")
-    r.add_argument("--only", action="append", metavar="NAME", help="run only this study (repeatable)")
+    r.add_argument("--only", action="extend", nargs="+", metavar="NAME",
+                   help="run only these notebooks (names without .ipynb; repeatable)")
     r.add_argument("--params", default=None, metavar="FILE", help="parameter file (default params/paper.yaml)")
     r.add_argument("--quick", action="store_true", help="coarse grids, for tests")
     r.add_argument("--output", default=None, metavar="DIR", help="output folder (default results/)")

@@ -1,54 +1,424 @@
-"""The results pipeline: ``gallopkit run`` regenerates the artefacts in results/.
+"""The results pipeline: ``gallopkit run`` executes the workbook's notebooks into results/.
 
-Until the notebooks exist it runs the paper's analysis directly: the eigenvalue dataset
-and the table of critical speeds against the paper's Fig. 5.
+Each notebook of ``notebooks/`` runs through papermill with the project's own kernel
+(``gallopkit``, registered by ``make venv``) and the parameters ``params_file``,
+``output_dir`` and ``quick``, in a temporary folder beside its results folder. Only when it
+succeeds does that folder replace ``results/<notebook>/`` (the executed notebook beside its
+artefacts); a failing notebook leaves its previous results untouched, the run goes on with
+the others, and the exit status is non-zero, naming the notebook and the failing cell.
+``results/README.md`` is regenerated at the end: each study with its findings and figures,
+the critical speeds against the paper, the inferred inputs and the gallopkit version.
 """
 from __future__ import annotations
 
-import csv
-import json
+import functools
+import math
 import os
 import shutil
 import sys
 import tempfile
+import time
+from dataclasses import dataclass
 from pathlib import Path
 
-from .params import load_params
+from .params import ParameterError, load_params
 
-__all__ = ["run"]
+__all__ = ["run", "execute_notebook", "NOTEBOOKS", "KERNEL", "write_index"]
 
 ROOT = Path(__file__).resolve().parents[1]
-FIG5 = {"1.i": 70.0, "1.ii": 80.0, "1.i.r": 73.0, "1.ii.r": 85.0}
+#: The Jupyter kernel every notebook names and runs with (``make venv`` registers it).
+KERNEL = "gallopkit"
+#: The workbook, in run order: notebook name -> what it recreates.
+NOTEBOOKS = {
+    "fig2_mode_shapes": "Fig. 2: complex mode shapes of the damper's plane, asymptotic and exact",
+    "fig3_eigenvalues": "Fig. 3: real parts of the first 20 system eigenvalues, case 1.i",
+    "fig4_damper_and_coupling": "Fig. 4: the damper and plane coupling (1.i, 1.ii, 2.ii, 2.iii)",
+    "fig5_complex_modes": "Fig. 5: complex against real mode shapes, and the critical speeds",
+    "aero_coefficients": "Three aerodynamic coefficient sets: critical speeds and plane coupling",
+    "exact_vs_asymptotic": "Beyond the paper: exact against asymptotic modes",
+    "mode_convergence": "Beyond the paper: convergence in the number of modes, FE reference",
+    "damper_design_map": "Beyond the paper: critical speed over damper position and coefficient",
+    "explorer": "Beyond the paper: interactive explorer (sliders), its first state",
+}
+_FAILED_DIR = Path(tempfile.gettempdir()) / "gallopkit-failed"
+#: Kernel command-line options: its own log at ERROR (ipykernel warns on every start that
+#: local TCP is unencrypted, which says nothing about the notebook).
+_KERNEL_ARGUMENTS = ("--IPKernelApp.log_level=ERROR",)
+#: Longest single wait on a kernel channel [s]; see :func:`_kernel_manager_class`.
+_POLL_SLICE = 0.25
 
 
-def run(params_file=None, output=None, only=None, quick=False) -> int:
-    from .dataset import eigenvalues, save
-    from .system import critical_wind_speed
+@functools.cache
+def _kernel_manager_class():
+    """A kernel manager whose client waits on its channels in short slices.
 
-    params_file = Path(params_file or ROOT / "params" / "paper.yaml")
-    output = Path(output or ROOT / "results")
-    params = load_params(params_file)
-    final = output / "paper"
-    output.mkdir(parents=True, exist_ok=True)
-    tmp = Path(tempfile.mkdtemp(prefix=".paper.", dir=output))
+    The asyncio client can miss the wake-up of a message that has already arrived (seen
+    here as an ``execute_reply`` that never comes, about one run in ten for the explorer's
+    widgets, until the cell's timeout). Each new ``poll`` re-reads the socket's state, so
+    waiting in slices of :data:`_POLL_SLICE` finds such a message at the next slice
+    instead of hanging.
+    """
+    from queue import Empty
+    from time import monotonic
+
+    from jupyter_client.asynchronous import AsyncKernelClient
+    from jupyter_client.channels import AsyncZMQSocketChannel
+    from jupyter_client.manager import AsyncKernelManager
+    from traitlets import Type
+
+    class SlicedChannel(AsyncZMQSocketChannel):
+        async def get_msg(self, timeout=None):
+            deadline = None if timeout is None else monotonic() + timeout
+            while True:
+                left = _POLL_SLICE if deadline is None else max(0.0, deadline - monotonic())
+                try:
+                    return await super().get_msg(timeout=min(_POLL_SLICE, left))
+                except Empty:
+                    if deadline is not None and monotonic() >= deadline:
+                        raise
+
+    class SlicedClient(AsyncKernelClient):
+        shell_channel_class = Type(SlicedChannel)
+        iopub_channel_class = Type(SlicedChannel)
+
+    class SlicedKernelManager(AsyncKernelManager):
+        client_factory = Type(SlicedClient)
+
+    return SlicedKernelManager
+
+
+@dataclass
+class _Failure:
+    name: str
+    cell: int | None
+    exec_count: int | None
+    ename: str
+    evalue: str
+    source: str
+    kept: Path | None
+
+    def message(self) -> str:
+        where = "before any cell ran" if self.cell is None else (
+            f"in cell {self.cell} of the executed notebook"
+            + (f" (code cell [{self.exec_count}])" if self.exec_count else "")
+            + (f": {self.source}" if self.source else ""))
+        kept = f"; executed notebook kept at {self.kept}" if self.kept else ""
+        return f"notebook {self.name} failed {where}: {self.ename}: {self.evalue}{kept}"
+
+
+def _notebooks(nb_dir: Path) -> list[str]:
+    """Notebook names in `nb_dir`: the workbook's order first, then any others alphabetically."""
+    found = sorted(p.stem for p in nb_dir.glob("*.ipynb") if not p.name.startswith("."))
+    return [n for n in NOTEBOOKS if n in found] + [n for n in found if n not in NOTEBOOKS]
+
+
+def _check_kernel(kernel_name: str) -> None:
+    from jupyter_client.kernelspec import KernelSpecManager, NoSuchKernel
+
     try:
-        print(f"[1/1] paper: eigenvalues and critical speeds of {params_file}", flush=True)
-        ds = eigenvalues(params)
-        save(ds, tmp / "eigenvalues.nc")
-        rows = []
-        for case in params.analysis.cases:
-            r = critical_wind_speed(params, case)
-            rows.append({"case": case, **r.as_dict(), "paper": FIG5.get(case)})
-        with open(tmp / "critical_speeds.csv", "w", newline="") as fh:
-            w = csv.DictWriter(fh, fieldnames=list(rows[0]))
-            w.writeheader()
-            w.writerows(rows)
-        (tmp / "critical_speeds.json").write_text(json.dumps(rows, indent=1) + "\n")
-        if final.exists():
-            shutil.rmtree(final)
+        KernelSpecManager().get_kernel_spec(kernel_name)
+    except NoSuchKernel:
+        raise ValueError(
+            f"Jupyter kernel {kernel_name!r} is not installed: run `make venv`, or "
+            f"`python -m ipykernel install --sys-prefix --name {kernel_name}` in the project's environment"
+        ) from None
+
+
+def _scrub(path: Path, name: str) -> None:
+    """Drop the run's timestamps and temporary paths from an executed notebook (stable diffs)."""
+    import nbformat
+
+    nb = nbformat.read(path, as_version=4)
+    pm = nb.metadata.get("papermill", {})
+    for key in ("start_time", "end_time", "duration"):
+        pm.pop(key, None)
+    pm["input_path"] = f"notebooks/{name}.ipynb"
+    pm["output_path"] = f"{name}/{name}.ipynb"
+    for cell in nb.cells:
+        if "injected-parameters" in cell.metadata.get("tags", []):
+            cell["id"] = "injected-parameters"  # papermill draws a random id
+        cell.metadata.pop("execution", None)
+        cpm = cell.metadata.get("papermill")
+        if cpm is not None:
+            for key in ("start_time", "end_time", "duration"):
+                cpm.pop(key, None)
+    nbformat.write(nb, path)
+
+
+def _publishable(folder: Path) -> None:
+    """Ordinary permissions (umask) for a results folder made by mkdtemp/mkstemp (0700/0600)."""
+    umask = os.umask(0)
+    os.umask(umask)
+    os.chmod(folder, 0o777 & ~umask)
+    for p in folder.rglob("*"):
+        os.chmod(p, (0o777 if p.is_dir() else 0o666) & ~umask)
+
+
+def _replace(tmp: Path, final: Path) -> None:
+    """Put the folder `tmp` in place of `final` (renames only, so never half a folder)."""
+    if final.exists():
+        old = Path(tempfile.mkdtemp(prefix=f".{final.name}.", suffix=".old", dir=final.parent))
+        old.rmdir()
+        os.replace(final, old)
         os.replace(tmp, final)
+        shutil.rmtree(old, ignore_errors=True)
+    else:
+        os.replace(tmp, final)
+
+
+def _cell_source(path: Path, index: int | None, exec_count: int | None) -> str:
+    """First line of the failing cell: found by its execution count (papermill puts an error
+    banner cell at the top of a failed notebook, which shifts the indices), else by index."""
+    import nbformat
+
+    if not path.exists():
+        return ""
+    try:
+        cells = nbformat.read(path, as_version=4).cells
+        found = [c for c in cells if c.cell_type == "code" and exec_count and c.get("execution_count") == exec_count]
+        cell = found[0] if found else (cells[index] if index is not None and index < len(cells) else None)
+        lines = [ln for ln in (cell.source.splitlines() if cell else []) if ln.strip()]
+        return lines[0].strip()[:100] if lines else ""
+    except Exception:  # noqa: BLE001 - a message detail only
+        return ""
+
+
+def execute_notebook(notebook, output_dir, params_file=None, quick: bool = False, *, executed=None, cwd=None,
+                     kernel_name: str = KERNEL, timeout: float = 900.0, **parameters) -> Path:
+    """Execute one notebook with papermill and the project's kernel; return the executed copy.
+
+    Parameters
+    ----------
+    notebook : str or Path
+        The source notebook (``.ipynb``).
+    output_dir : str or Path
+        Passed to the notebook as ``output_dir`` (relative to `cwd` if relative).
+    params_file : str or Path, optional
+        Passed as ``params_file`` (default ``params/paper.yaml``).
+    quick : bool
+        Passed as ``quick``.
+    executed : str or Path, optional
+        Where the executed notebook goes (default `output_dir` / the source's name).
+    cwd : str or Path, optional
+        Working directory of the kernel (default `output_dir`).
+    **parameters
+        Further notebook parameters.
+
+    Raises
+    ------
+    papermill.PapermillExecutionError
+        When a cell fails (``cell_index``, ``ename``, ``evalue`` say which and why).
+    """
+    import papermill
+
+    notebook = Path(notebook)
+    output_dir = Path(output_dir)
+    base = Path(cwd) if cwd is not None else Path.cwd()
+    (output_dir if output_dir.is_absolute() else base / output_dir).mkdir(parents=True, exist_ok=True)
+    out_nb = Path(executed) if executed is not None else output_dir / notebook.name
+    papermill.execute_notebook(
+        str(notebook), str(out_nb),
+        parameters={"params_file": str(params_file or ROOT / "params" / "paper.yaml"),
+                    "output_dir": str(output_dir), "quick": bool(quick), **parameters},
+        kernel_name=kernel_name, cwd=str(cwd or output_dir), progress_bar=False, log_output=False,
+        request_save_on_cell_execute=False, execution_timeout=timeout,
+        kernel_manager_class=_kernel_manager_class(), extra_arguments=list(_KERNEL_ARGUMENTS),
+    )
+    return out_nb
+
+
+def _execute(src: Path, out: Path, name: str, params_path: Path, quick: bool, kernel_name: str,
+             timeout: float) -> _Failure | None:
+    import papermill
+
+    tmp = Path(tempfile.mkdtemp(prefix=f".{name}.", suffix=".tmp", dir=out))
+    nb_out = tmp / f"{name}.ipynb"
+    try:
+        rel = os.path.relpath(params_path, tmp)
+    except ValueError:  # another drive
+        rel = str(params_path)
+    failure = None
+    try:
+        # relative paths, so that the executed notebook names no temporary folder
+        execute_notebook(src, ".", rel, quick, executed=nb_out, cwd=tmp, kernel_name=kernel_name, timeout=timeout)
+    except papermill.PapermillExecutionError as exc:
+        failure = _Failure(name, exc.cell_index, exc.exec_count, exc.ename, str(exc.evalue).strip(),
+                           _cell_source(nb_out, exc.cell_index, exc.exec_count), None)
+    except Exception as exc:  # noqa: BLE001 - kernel death, timeout, unreadable notebook: all reported
+        text = str(exc).strip()
+        failure = _Failure(name, None, None, type(exc).__name__, text.splitlines()[0] if text else "", "", None)
+    try:
+        if failure is not None:
+            if nb_out.exists():
+                _FAILED_DIR.mkdir(parents=True, exist_ok=True)
+                failure.kept = _FAILED_DIR / f"{name}.ipynb"
+                shutil.copyfile(nb_out, failure.kept)
+            return failure
+        _scrub(nb_out, name)
+        _publishable(tmp)
+        _replace(tmp, out / name)
+        return None
     finally:
         if tmp.exists():
-            shutil.rmtree(tmp)
-    print(f"wrote {final}", flush=True)
-    return 0
+            shutil.rmtree(tmp, ignore_errors=True)
+
+
+def run(params_file=None, output=None, only=None, quick=False, *, notebooks_dir=None,
+        kernel_name: str = KERNEL, timeout: float = 900.0, stream=None) -> int:
+    """Execute the notebooks into ``output/<notebook>/`` and regenerate ``output/README.md``.
+
+    Parameters
+    ----------
+    params_file : str or Path, optional
+        The study's parameter file (default ``params/paper.yaml``), validated before any run.
+    output : str or Path, optional
+        The results folder (default ``results/``).
+    only : sequence of str, optional
+        Run only these notebooks (names without ``.ipynb``).
+    quick : bool
+        Coarse grids (the notebooks' ``quick`` parameter), for tests.
+    notebooks_dir : str or Path, optional
+        Folder of the notebooks (default ``notebooks/``).
+    kernel_name : str
+        Jupyter kernel (default the project's, ``gallopkit``).
+    timeout : float
+        Limit per cell [s].
+    stream : file, optional
+        Where the progress lines go (default stdout); failures also go to stderr.
+
+    Returns
+    -------
+    int
+        0 when every notebook succeeded, 1 otherwise.
+    """
+    stream = sys.stdout if stream is None else stream
+    nb_dir = Path(notebooks_dir or ROOT / "notebooks").resolve()
+    available = _notebooks(nb_dir)
+    if not available:
+        raise ParameterError(f"no notebooks (*.ipynb) in {nb_dir}")
+    names = available
+    if only:
+        unknown = [n for n in only if n not in available]
+        if unknown:
+            raise ParameterError(f"--only {unknown[0]!r}: not a notebook; allowed are {', '.join(available)}")
+        names = [n for n in available if n in set(only)]
+    params_path = Path(params_file or ROOT / "params" / "paper.yaml").resolve()
+    params = load_params(params_path)  # a bad file stops the run before any notebook
+    _check_kernel(kernel_name)
+    out = Path(output or ROOT / "results").resolve()
+    out.mkdir(parents=True, exist_ok=True)
+    failures = []
+    total = time.perf_counter()
+    for i, name in enumerate(names, 1):
+        print(f"[{i}/{len(names)}] {name} ...", end="", file=stream, flush=True)
+        t0 = time.perf_counter()
+        failure = _execute(nb_dir / f"{name}.ipynb", out, name, params_path, quick, kernel_name, timeout)
+        dt = time.perf_counter() - t0
+        if failure is None:
+            print(f" ok ({dt:.1f} s) -> {_shown(out / name)}", file=stream, flush=True)
+        else:
+            failures.append(failure)
+            print(f" FAILED ({dt:.1f} s)", file=stream, flush=True)
+    index = write_index(out, params, params_path, quick=quick, notebooks=available)
+    print(f"{len(names) - len(failures)} of {len(names)} notebooks ok in {time.perf_counter() - total:.1f} s; "
+          f"index {_shown(index)}", file=stream, flush=True)
+    for f in failures:
+        print(f"gallopkit: error: {f.message()}; its previous results are untouched", file=sys.stderr, flush=True)
+    return 1 if failures else 0
+
+
+def _shown(path: Path) -> str:
+    try:
+        return str(path.relative_to(Path.cwd()))
+    except ValueError:
+        return str(path)
+
+
+# ---------------------------------------------------------------------------------------
+# The index, results/README.md
+def _fmt(x, digits=1) -> str:
+    try:
+        x = float(x)
+    except (TypeError, ValueError):
+        return str(x)
+    return "" if math.isnan(x) else f"{x:.{digits}f}"
+
+
+def _critical_table(out: Path) -> list[str]:
+    from .artefacts import read_table
+
+    path = out / "fig5_complex_modes" / "critical_speeds.csv"
+    if not path.exists():
+        return ["(not computed yet: run `gallopkit run --only fig5_complex_modes`)"]
+    t = read_table(path)
+    lines = ["| case | analysis | critical U(z_e) [m/s] | paper (Fig. 5) [m/s] | difference [%] | mode at onset |",
+             "|---|---|---:|---:|---:|---|"]
+    for _, r in t.iterrows():
+        u = _fmt(r["critical_wind_speed"], 2) or f"stable up to {r['searched_up_to']:g}"
+        mode = f"{r['plane']}-plane mode {r['structural_mode']}" if r["structural_mode"] > 0 else "none"
+        lines.append(f"| {r['case']} | {r['name']} | {u} | {_fmt(r['paper'], 0)} | "
+                     f"{_fmt(r['difference_percent'], 2)} | {mode} |")
+    return lines
+
+
+def write_index(out, params, params_path, quick: bool = False, notebooks=None) -> Path:
+    """Write ``out/README.md``, the index of the results, from each study's ``summary.json``."""
+    import json
+
+    from . import __version__
+    from .studies import INFERRED_INPUTS
+
+    out = Path(out)
+    names = list(notebooks or NOTEBOOKS)
+    try:
+        shown_params = Path(params_path).resolve().relative_to(ROOT)
+    except ValueError:
+        shown_params = Path(params_path)
+    lines = [
+        "# gallopkit results",
+        "",
+        "Generated by `gallopkit run` (`make results`): do not edit, regenerate. "
+        f"gallopkit {__version__}, parameters `{shown_params}` ({params.name})"
+        + (", **quick mode** (coarse grids, for tests)" if quick else "") + ".",
+        "Each folder holds the executed notebook, its figures (PNG and PDF), its dataset (netCDF) "
+        "and its table (CSV); every artefact records the parameters and the gallopkit version.",
+        "",
+        "## Critical speeds against the paper",
+        "",
+        *_critical_table(out),
+        "",
+        "## Inputs that were inferred",
+        "",
+        "The paper does not state these; the values below reproduce its four critical speeds "
+        "(theory.md section 6). Only the product of the air density and the wind profile matters.",
+        "",
+    ]
+    for key, (unit, what) in INFERRED_INPUTS.items():
+        section, _, field = key.partition(".")
+        value = getattr(getattr(params, section), field)
+        lines.append(f"- `{key}` = {value} {unit}: {what}")
+    lines += ["", "## Studies", ""]
+    for name in names:
+        folder = out / name
+        summary = folder / "summary.json"
+        title = NOTEBOOKS.get(name, name)
+        if not summary.exists():
+            lines += [f"### {title}", "", f"`{name}`: no results yet (`gallopkit run --only {name}`).", ""]
+            continue
+        s = json.loads(summary.read_text())
+        title = s.get("title") or title
+        lines += [f"### {title}", "", f"Notebook: [{name}.ipynb]({name}/{name}.ipynb)"
+                  + ("" if s.get("params_name") == params.name else f" (parameters {s.get('params_name')})"), ""]
+        for f in s.get("findings", []):
+            lines.append(f"- {f}")
+        files = s.get("files", [])
+        pngs = [f for f in files if f.endswith(".png")]
+        for png in pngs:
+            lines += ["", f"![{name}: {png}]({name}/{png})"]
+        others = [f for f in files if not f.endswith(".png")]
+        if others:
+            lines += ["", "Files: " + ", ".join(f"[{f}]({name}/{f})" for f in others)]
+        lines.append("")
+    path = out / "README.md"
+    path.write_text("\n".join(lines).rstrip() + "\n")
+    return path

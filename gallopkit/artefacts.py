@@ -1,0 +1,192 @@
+"""Writing a study's artefacts: figures (PNG and PDF), datasets (netCDF), tables (CSV), summary.
+
+Every artefact records the parameters (YAML) and the gallopkit version, and every one is
+byte-reproducible: the same inputs write the same bytes.
+
+- Figures: PNG text chunks ``Title``, ``Description`` (the parameters), ``Source`` (the
+  paper) and ``Software`` (gallopkit and matplotlib versions); PDF info ``Title``,
+  ``Subject`` (the parameters), ``Keywords`` (study, gallopkit version) and ``Creator``.
+  No creation dates.
+- Tables: CSV with a commented header (lines starting ``#``: study, version, parameters);
+  read them back with ``pandas.read_csv(path, comment="#")``.
+- Datasets: :func:`gallopkit.dataset.save`, with ``study``, ``params`` and
+  ``gallopkit_version`` attrs.
+- ``summary.json``: the study's title, its findings (sentences computed by the notebook)
+  and its files, read by the results index (:mod:`gallopkit.pipeline`).
+"""
+from __future__ import annotations
+
+import io
+import json
+import logging
+import math
+from contextlib import contextmanager
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from .params import Params, params_to_yaml
+
+__all__ = ["Artefacts", "FigureFiles", "read_table", "PAPER_CITATION"]
+
+#: The paper the workbook recreates (its stored text in shared/paper names no authors).
+PAPER_CITATION = ("Galloping analysis of a stay cable with an attached viscous damper considering "
+                  "complex modes (the paper in shared/paper; equations restored in theory.md)")
+
+
+def _version() -> str:
+    from . import __version__
+
+    return __version__
+
+
+@dataclass(frozen=True)
+class FigureFiles:
+    """The PNG and PDF of one figure; displays as the saved PNG in a notebook."""
+
+    png: Path
+    pdf: Path
+
+    def _repr_png_(self) -> bytes:
+        return self.png.read_bytes()
+
+
+@contextmanager
+def _quiet_font_subsetting():
+    """fontTools warns on every PDF that DejaVu's 'head' timestamps 'seem very low'; harmless
+    (matplotlib keeps the font's own timestamps, so the PDF stays reproducible)."""
+    log = logging.getLogger("fontTools.ttLib.tables._h_e_a_d")
+    level = log.level
+    log.setLevel(logging.ERROR)
+    try:
+        yield
+    finally:
+        log.setLevel(level)
+
+
+def _clean(value):
+    """JSON-safe values: numpy scalars to Python, NaN to None."""
+    if isinstance(value, dict):
+        return {str(k): _clean(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [_clean(v) for v in value]
+    if isinstance(value, np.generic):
+        value = value.item()
+    if isinstance(value, float) and not math.isfinite(value):
+        return None
+    return value
+
+
+class Artefacts:
+    """The artefacts of one study, written into `output_dir`.
+
+    Parameters
+    ----------
+    output_dir : str or Path
+        Folder of the study's artefacts (created if missing).
+    study : str
+        The study (notebook) name, e.g. ``'fig5_complex_modes'``.
+    params : Params
+        The parameters the artefacts are computed from (recorded in each).
+    title : str
+        One-line description of the study (figure titles in the metadata, the index).
+    """
+
+    def __init__(self, output_dir, study: str, params: Params, title: str):
+        if not isinstance(params, Params):
+            raise TypeError(f"params must be gallopkit.Params, got {type(params).__name__}")
+        self.output_dir = Path(output_dir)
+        self.output_dir.mkdir(parents=True, exist_ok=True)
+        self.study = study
+        self.params = params
+        self.title = title
+        self.params_yaml = params_to_yaml(params)
+        self.files: list[str] = []
+
+    # --- provenance ------------------------------------------------------------------
+    @property
+    def provenance(self) -> str:
+        return f"gallopkit {_version()}; study {self.study}; parameters {self.params.name}"
+
+    def _record(self, path: Path) -> Path:
+        name = path.name
+        if name not in self.files:
+            self.files.append(name)
+        return path
+
+    # --- writers ---------------------------------------------------------------------
+    def figure(self, fig, name: str) -> FigureFiles:
+        """Save a matplotlib figure as ``name.png`` and ``name.pdf``, reproducibly."""
+        import matplotlib
+
+        from .plotting import style
+
+        png = self.output_dir / f"{name}.png"
+        pdf = self.output_dir / f"{name}.pdf"
+        title = f"{self.title} ({name})"
+        with style():
+            fig.savefig(png, format="png", metadata={
+                "Title": title,
+                "Description": self.params_yaml,
+                "Source": PAPER_CITATION,
+                "Software": f"gallopkit {_version()} (matplotlib {matplotlib.__version__})",
+            })
+            with _quiet_font_subsetting():
+                fig.savefig(pdf, format="pdf", metadata={
+                    "Title": title,
+                    "Subject": self.params_yaml,
+                    "Keywords": self.provenance,
+                    "Creator": f"gallopkit {_version()}",
+                    "CreationDate": None,
+                })
+        self._record(png)
+        self._record(pdf)
+        return FigureFiles(png, pdf)
+
+    def table(self, frame, name: str) -> Path:
+        """Write a pandas DataFrame as ``name.csv`` under a commented provenance header."""
+        path = self.output_dir / f"{name}.csv"
+        head = [f"# {self.title}", f"# {self.provenance}", "# parameters (YAML):"]
+        head += [f"#   {line}" for line in self.params_yaml.splitlines()]
+        buf = io.StringIO()
+        frame.to_csv(buf, index=False, lineterminator="\n", float_format="%.10g")
+        path.write_text("\n".join(head) + "\n" + buf.getvalue())
+        return self._record(path)
+
+    def dataset(self, ds, name: str) -> Path:
+        """Save an xarray Dataset as ``name.nc`` with attrs ``study``, ``gallopkit_version`` and
+        ``params`` (the dataset's own when it has them, e.g. a variant of the study, with the
+        study's then in ``study_params``)."""
+        from .dataset import save
+
+        ds = ds.copy()
+        # a dataset computed from modified parameters (a study's variant) keeps its own
+        ds.attrs.setdefault("params", self.params_yaml)
+        if ds.attrs["params"] != self.params_yaml:
+            ds.attrs["study_params"] = self.params_yaml
+        ds.attrs.update({"study": self.study, "gallopkit_version": _version()})
+        return self._record(save(ds, self.output_dir / f"{name}.nc"))
+
+    def summary(self, findings, numbers: dict | None = None) -> None:
+        """Write ``summary.json``: title, findings (sentences), key numbers and files.
+
+        Returns None, so that it can end a notebook cell without echoing anything."""
+        path = self.output_dir / "summary.json"
+        data = {
+            "study": self.study,
+            "title": self.title,
+            "gallopkit_version": _version(),
+            "params_name": self.params.name,
+            "findings": [str(f) for f in findings],
+            "numbers": _clean(numbers or {}),
+            "files": sorted(self.files),
+        }
+        path.write_text(json.dumps(data, indent=1, sort_keys=False) + "\n")
+
+
+def read_table(path):
+    """Read a CSV written by :meth:`Artefacts.table` into a pandas DataFrame."""
+    import pandas as pd
+
+    return pd.read_csv(path, comment="#")

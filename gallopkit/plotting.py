@@ -1,0 +1,437 @@
+"""Figures of the workbook, one function per figure; each takes a study's dataset and returns a
+:class:`matplotlib.figure.Figure`.
+
+Figures are built without pyplot (no global figure state, no GUI backend: PNG through Agg,
+PDF through matplotlib's PDF backend) under one fixed style, :data:`STYLE` on top of
+matplotlib's defaults, so a figure looks and saves the same whatever the user's
+``matplotlibrc``. Save them with :meth:`gallopkit.artefacts.Artefacts.figure`.
+"""
+from __future__ import annotations
+
+import io
+import math
+from contextlib import contextmanager
+
+import numpy as np
+
+from .system import CASE_NAMES
+
+__all__ = [
+    "STYLE",
+    "style",
+    "fig2_mode_shapes",
+    "fig3_eigenvalues",
+    "max_growth_figure",
+    "FIG4_STYLES",
+    "FIG5_STYLES",
+    "aero_coefficients_figure",
+    "exact_vs_asymptotic_figure",
+    "mode_convergence_figure",
+    "design_map_figure",
+    "explorer_figure",
+    "png_bytes",
+]
+
+#: rcParams applied over matplotlib's defaults to every figure (and while saving it).
+STYLE = {
+    "figure.dpi": 100,
+    "savefig.dpi": 150,
+    "savefig.bbox": "tight",
+    "savefig.pad_inches": 0.05,
+    "font.family": "DejaVu Sans",
+    "font.size": 9.0,
+    "axes.titlesize": 9.5,
+    "axes.labelsize": 9.0,
+    "legend.fontsize": 8.0,
+    "legend.frameon": False,
+    "xtick.labelsize": 8.0,
+    "ytick.labelsize": 8.0,
+    "axes.grid": True,
+    "grid.alpha": 0.3,
+    "grid.linewidth": 0.6,
+    "axes.spines.top": False,
+    "axes.spines.right": False,
+    "lines.linewidth": 1.3,
+    "pdf.fonttype": 42,
+    "svg.hashsalt": "gallopkit",
+    "path.simplify": True,
+    "image.cmap": "viridis",
+}
+
+_BLUE, _ORANGE, _GREEN, _RED, _GREY = "#1f77b4", "#d95f02", "#1b9e77", "#c0392b", "#555555"
+_METHOD_STYLE = {"asymptotic": {"color": _BLUE, "ls": "-"}, "exact": {"color": _ORANGE, "ls": "--"}}
+
+#: Line styles of the paper's Fig. 4: 1.i continuous bold, 1.ii cross line, 2.ii dotted, 2.iii dashed.
+FIG4_STYLES = {
+    "1.i": {"color": "black", "lw": 2.2, "ls": "-"},
+    "1.ii": {"color": _BLUE, "lw": 1.0, "ls": "-", "marker": "x", "ms": 4},
+    "2.ii": {"color": _RED, "lw": 1.6, "ls": ":"},
+    "2.iii": {"color": _GREEN, "lw": 1.4, "ls": "--"},
+}
+#: Line styles of the paper's Fig. 5: 1.i continuous, 1.ii cross line, 1.i.r dashed, 1.ii.r dotted.
+FIG5_STYLES = {
+    "1.i": {"color": "black", "lw": 1.8, "ls": "-"},
+    "1.ii": {"color": _BLUE, "lw": 1.0, "ls": "-", "marker": "x", "ms": 4},
+    "1.i.r": {"color": _ORANGE, "lw": 1.5, "ls": "--"},
+    "1.ii.r": {"color": _GREEN, "lw": 1.6, "ls": ":"},
+}
+
+
+@contextmanager
+def style():
+    """Matplotlib's defaults plus :data:`STYLE`, restored afterwards."""
+    import matplotlib as mpl
+
+    with mpl.rc_context():
+        mpl.rcdefaults()
+        mpl.rcParams.update(STYLE)
+        yield
+
+
+def _figure(width=6.4, height=4.0):
+    from matplotlib.figure import Figure
+
+    return Figure(figsize=(width, height), layout="constrained")
+
+
+def png_bytes(fig) -> bytes:
+    """The figure as PNG bytes (for widgets and inline display)."""
+    buf = io.BytesIO()
+    with style():
+        fig.savefig(buf, format="png", metadata={"Software": None})
+    return buf.getvalue()
+
+
+def _label(case: str) -> str:
+    return f"{case}: {CASE_NAMES.get(case, case)}"
+
+
+# ---------------------------------------------------------------------------------------
+def fig2_mode_shapes(ds):
+    """The paper's Fig. 2: real and imaginary parts of the damper plane's first modes, unity at
+    the damper, asymptotic (Eq. 13) and exact shapes; `ds` from :func:`gallopkit.studies.mode_shapes`."""
+    with style():
+        fig = _figure(7.0, 4.6)
+        ax_re, ax_im = fig.subplots(2, 1, sharex=True)
+        colors = [_BLUE, _RED, _GREEN, _ORANGE]
+        a = float(ds.attrs["damper_position"])
+        x = ds.z_over_L.values
+        for j, n in enumerate(ds.mode.values):
+            for meth in ds.modal_method.values:
+                s = ds.shape.sel({"modal_method": meth, "mode": n}).values
+                ls = "-" if meth == "asymptotic" else "--"
+                lab = f"mode {n}, {meth}"
+                ax_re.plot(x, s.real, color=colors[j % 4], ls=ls, label=lab)
+                ax_im.plot(x, s.imag, color=colors[j % 4], ls=ls, label=lab)
+        for ax in (ax_re, ax_im):
+            ax.axvline(a, color=_GREY, lw=0.8, ls="-.")
+        ax_re.annotate(f"damper, d/L = {a:g}", (a, 0.97), xycoords=("data", "axes fraction"), xytext=(4, 0),
+                       textcoords="offset points", fontsize=8, va="top")
+        ax_re.set_ylabel(r"Re $\varphi_n$")
+        ax_im.set_ylabel(r"Im $\varphi_n$")
+        ax_im.set_xlabel("z / L")
+        ax_im.set_xlim(0, 1)
+        ax_re.legend(ncol=2, loc="lower left", fontsize=7.5)
+        ax_re.set_title(f"{ds.attrs['plane']}-plane complex modes, damper optimal for mode {ds.attrs['tuned_mode']}"
+                        f" ($\\eta$ = {ds.attrs['eta']:.3g}), unity at the damper")
+    return fig
+
+
+def fig3_eigenvalues(ds, case: str = "1.i", n_system_modes: int = 20, critical: float | None = None):
+    """The paper's Fig. 3: real parts of the first system eigenvalues against U(z_e), lighter
+    lines for higher modes; solid where the mode is across-wind (y) at zero wind, dashed along-wind (x)."""
+    import matplotlib as mpl
+
+    g = ds.sel(case=case)
+    U = g.wind_speed.values
+    n = min(n_system_modes, int(np.isfinite(g.growth_rate.isel(wind_speed=0)).sum()))
+    with style():
+        fig = _figure(6.6, 4.4)
+        ax = fig.subplots()
+        cmap = mpl.colormaps["Greys"]
+        for k in range(n):
+            m = g.mode.values[k]
+            gm = g.sel(mode=m)
+            shade = cmap(0.95 - 0.7 * k / max(n - 1, 1))
+            plane = str(gm.dominant_plane.values[0])
+            ax.plot(U, gm.growth_rate.values, color=shade, ls="-" if plane == "y" else "--",
+                    lw=1.6 if k < 2 else 1.0, label=f"system mode {m}" if k < 4 else None)
+        ax.axhline(0.0, color="black", lw=0.7)
+        if critical is not None and math.isfinite(critical):
+            ax.axvline(critical, color=_RED, lw=0.9, ls=":")
+            ax.annotate(f"$U_{{cr}}$ = {critical:.1f} m/s", (critical, 0.0), xytext=(-6, 10),
+                        textcoords="offset points", ha="right", color=_RED, fontsize=8)
+        ax.plot([], [], color=_GREY, ls="-", label="across-wind (y) at zero wind")
+        ax.plot([], [], color=_GREY, ls="--", label="along-wind (x) at zero wind")
+        ax.set_xlim(U[0], U[-1])
+        ax.set_xlabel(r"mean wind speed at the reference height $U(z_e)$ [m/s]")
+        ax.set_ylabel(r"Re $\lambda$ [1/s]")
+        ax.set_title(f"Real parts of the first {n} system eigenvalues, case {_label(case)}")
+        ax.legend(loc="upper left", ncol=2)
+    return fig
+
+
+def max_growth_figure(ds, cases, styles, critical: dict | None = None, title: str = ""):
+    """The paper's Figs. 4 and 5: the largest real part of the system eigenvalues of each case
+    against U(z_e); `critical` maps a case to its critical speed, marked on the axis."""
+    from .studies import max_growth_rate
+
+    mg = max_growth_rate(ds)
+    U = ds.wind_speed.values
+    every = max(1, U.size // 25)
+    with style():
+        fig = _figure(6.6, 4.4)
+        ax = fig.subplots()
+        for c in cases:
+            st = dict(styles.get(c, {}))
+            if "marker" in st:
+                st["markevery"] = every
+            ax.plot(U, mg.sel(case=c).values, label=_label(c), **st)
+        ax.axhline(0.0, color="black", lw=0.7)
+        if critical:
+            for c, u in critical.items():
+                if u is not None and math.isfinite(u):
+                    col = styles.get(c, {}).get("color", _GREY)
+                    ax.plot([u], [0.0], marker="o", ms=5, mfc="white", mec=col, mew=1.4, ls="none")
+                    ax.annotate(f"{u:.1f}", (u, 0.0), xytext=(0, -13 if c.endswith(".r") else 7),
+                                textcoords="offset points", ha="center", fontsize=7.5, color=col)
+        ax.set_xlim(U[0], U[-1])
+        ax.set_xlabel(r"mean wind speed at the reference height $U(z_e)$ [m/s]")
+        ax.set_ylabel(r"max Re $\lambda$ [1/s]")
+        if title:
+            ax.set_title(title)
+        ax.legend(loc="upper left")
+    return fig
+
+
+def aero_coefficients_figure(ds):
+    """Critical speeds of the cases with the damper for each coefficient set, and the Den Hartog
+    (Eq. 40) and 2DOF (Eq. 37) criteria; `ds` from :func:`gallopkit.studies.coefficient_sets`."""
+    sets = [str(s) for s in ds.coefficient_set.values]
+    cases = [str(c) for c in ds.case.values if str(c).startswith("1.")]  # 2.*: 0 m/s, undamped
+    colors = {c: FIG5_STYLES.get(c, {}).get("color", _GREY) for c in cases}
+    x = np.arange(len(sets))
+    ticks = [s.replace(" (", "\n(", 1) for s in sets]
+    with style():
+        fig = _figure(8.4, 4.2)
+        ax1, ax2 = fig.subplots(1, 2, width_ratios=[1.6, 1.0])
+        w = 0.8 / len(cases)
+        lim = ds.search_limit.values
+        top = 0.0
+        for j, c in enumerate(cases):
+            u = ds.critical_wind_speed.sel(case=c).values
+            shown = np.where(np.isfinite(u), u, lim)
+            top = max(top, float(np.max(shown)))
+            bars = ax1.bar(x + (j - (len(cases) - 1) / 2) * w, shown, w, color=colors[c], label=_label(c))
+            for b, v, ok in zip(bars, u, np.isfinite(u)):
+                if ok:
+                    ax1.annotate(f"{v:.0f}", (b.get_x() + b.get_width() / 2, b.get_height()), xytext=(0, 2),
+                                 textcoords="offset points", ha="center", fontsize=6.5)
+                else:
+                    b.set_hatch("//")
+                    b.set_alpha(0.35)
+        ax1.set_ylim(0, top * 1.45)
+        ax1.set_xticks(x, ticks)
+        ax1.set_ylabel(r"critical $U(z_e)$ [m/s] (hatched: stable up to the limit)")
+        ax1.set_title("With the damper")
+        ax1.legend(loc="upper left", fontsize=7, ncol=2)
+        w2 = 0.38
+        ax2.bar(x - w2 / 2, ds.den_hartog.values, w2, color=_BLUE, label="Den Hartog $C_d + C_l'$ (Eq. 40)")
+        ax2.bar(x + w2 / 2, ds.coupled_2dof_half.values, w2, color=_RED, label=r"2DOF $C_{a,xy}/2$ (Eq. 37)")
+        ax2.axhline(0.0, color="black", lw=0.7)
+        low = float(min(np.min(ds.den_hartog.values), np.min(ds.coupled_2dof_half.values), 0.0))
+        ax2.set_ylim(low * 1.45 if low < 0 else -1.0, max(0.1, -0.05 * low))
+        ax2.set_xticks(x, ticks)
+        ax2.set_ylabel("criterion (< 0 gallops)")
+        ax2.set_title("Without a damper: 1DOF against 2DOF")
+        ax2.legend(loc="lower right", fontsize=7)
+        for ax in (ax1, ax2):
+            ax.tick_params(axis="x", labelsize=7)
+    return fig
+
+
+def exact_vs_asymptotic_figure(ds):
+    """Damping ratios and critical speeds against d/L (optimal damper) and c/c_opt, by both
+    methods; `ds` from :func:`gallopkit.studies.exact_vs_asymptotic`."""
+    case_ls = ["-", "--", ":", "-."]
+    with style():
+        fig = _figure(7.6, 6.2)
+        (a1, a2), (a3, a4) = fig.subplots(2, 2)
+        pos = ds.position.values
+        rat = ds.coefficient_ratio.values
+        for meth in ds.modal_method.values:
+            col = _METHOD_STYLE.get(str(meth), {"color": _GREY})["color"]
+            for j, n in enumerate(ds.mode.values):
+                a1.plot(pos, ds.damping_ratio_vs_position.sel({"modal_method": meth, "mode": n}), color=col,
+                        ls=case_ls[j % 4],
+                        label=f"mode {n}, {meth}")
+                a2.semilogx(rat, ds.damping_ratio_vs_coefficient.sel({"modal_method": meth, "mode": n}), color=col,
+                            ls=case_ls[j % 4], label=f"mode {n}, {meth}")
+            for j, c in enumerate(ds.case.values):
+                a3.plot(pos, ds.critical_wind_speed_vs_position.sel({"modal_method": meth, "case": c}), color=col,
+                        ls=case_ls[j % 4], marker=".", ms=3, label=f"{c}, {meth}")
+                a4.semilogx(rat, ds.critical_wind_speed_vs_coefficient.sel({"modal_method": meth, "case": c}), color=col,
+                            ls=case_ls[j % 4], marker=".", ms=3, label=f"{c}, {meth}")
+        a1.plot(pos, pos / 2.0, color=_GREY, lw=0.8, ls="-.", label=r"$d/(2L)$, Eq. (42)")
+        ref = ds.attrs["reference_position"]
+        for ax in (a1, a3):
+            ax.axvline(ref, color=_GREY, lw=0.7, ls=":")
+            ax.set_xlabel("damper position d/L (damper optimal at each)")
+        for ax in (a2, a4):
+            ax.axvline(1.0, color=_GREY, lw=0.7, ls=":")
+            ax.set_xlabel(f"damper coefficient $c/c_{{opt}}$ at d/L = {ref:g}")
+        a1.set_ylabel(r"damping ratio $\zeta_n$")
+        a2.set_ylabel(r"damping ratio $\zeta_n$")
+        a3.set_ylabel(r"critical $U(z_e)$ [m/s]")
+        a4.set_ylabel(r"critical $U(z_e)$ [m/s]")
+        lim = ds.attrs["search_limit_m_s"]
+        for ax in (a3, a4):
+            ax.set_ylim(0, lim * 1.02)
+        a1.legend(fontsize=7)
+        a3.legend(fontsize=7)
+        a1.set_title("Modal damping")
+        a2.set_title("Modal damping")
+        a3.set_title(f"Critical speed, N = {ds.attrs['n_modes']} a plane")
+        a4.set_title(f"Critical speed, N = {ds.attrs['n_modes']} a plane")
+    return fig
+
+
+def mode_convergence_figure(ds):
+    """Critical speed against the modes a plane N: (a) without inherent damping, both methods
+    and the FE reference; (b) each inherent damping ratio (exact modes, and asymptotic if
+    present); the structural mode that goes unstable is written at each point.
+    `ds` from :func:`gallopkit.fe.convergence_study`."""
+    import matplotlib as mpl
+
+    N = ds.n_modes.values
+    ratios = [float(r) for r in ds.structural_damping_ratio.values]
+    methods = [str(m) for m in ds.modal_method.values]
+    lim = float(ds.attrs.get("search_limit_m_s", 100.0))
+
+    def modes_at(ax, u, m, color, dy):
+        """Write the unstable mode where it changes along the line (and at its start)."""
+        last = None
+        for n, uu, mm in zip(N, u, m):
+            if np.isfinite(uu) and mm > 0 and mm != last:
+                ax.annotate(str(mm), (n, uu), xytext=(0, dy), textcoords="offset points", ha="center",
+                            fontsize=7, color=color)
+            last = mm
+
+    with style():
+        fig = _figure(8.4, 4.0)
+        ax1, ax2 = fig.subplots(1, 2, sharey=True)
+        if "fe_critical_wind_speed" in ds and 0.0 in ratios:
+            fe = ds.fe_critical_wind_speed.sel(structural_damping_ratio=0.0).values
+            ax1.plot(N, fe, color="black", lw=3.0, alpha=0.3, marker="*", ms=10, label="FE reference")
+        if 0.0 in ratios:
+            for k, meth in enumerate(methods):
+                sel = {"structural_damping_ratio": 0.0, "modal_method": meth}
+                col = _METHOD_STYLE.get(meth, {"color": _GREY})["color"]
+                u = ds.critical_wind_speed.sel(sel).values
+                ax1.plot(N, u, color=col, ls=_METHOD_STYLE.get(meth, {}).get("ls", "-"), marker="o", ms=3.5,
+                         label=f"{meth} modes")
+                modes_at(ax1, u, ds.critical_structural_mode.sel(sel).values, col, 6 if meth == "exact" else -11)
+        ax1.set_title("(a) no inherent damping; numbers: mode that goes unstable")
+        cmap = mpl.colormaps["plasma"]
+        for i, r in enumerate(ratios):
+            col = cmap(0.1 + 0.75 * i / max(len(ratios) - 1, 1))
+            lab = f"$\\zeta_s$ = {100 * r:.2g} %" if r > 0 else "$\\zeta_s$ = 0"
+            for meth in methods:
+                sel = {"structural_damping_ratio": r, "modal_method": meth}
+                u = ds.critical_wind_speed.sel(sel).values
+                if meth == "exact":
+                    ax2.plot(N, u, color=col, marker="o", ms=3.5, label=f"exact, {lab}")
+                    modes_at(ax2, u, ds.critical_structural_mode.sel(sel).values, col, 5)
+                else:
+                    ax2.plot(N, u, color=col, lw=0.8, ls=":", label=f"{meth}, {lab}")
+        ax2.set_title("(b) inherent damping ratio $\\zeta_s$, every mode")
+        for ax in (ax1, ax2):
+            ax.set_xlabel("modes a plane N")
+            ax.set_ylim(-4, lim * 1.05)
+        ax1.legend(fontsize=7, loc="lower left")
+        ax2.legend(fontsize=7, loc="upper center", bbox_to_anchor=(0.5, -0.16), ncol=2)
+        ax1.set_ylabel(r"critical $U(z_e)$ [m/s], case " + str(ds.attrs.get("case", "full")))
+    return fig
+
+
+def design_map_figure(ds):
+    """Critical speed over damper position and coefficient (one panel per method), with the
+    optimum of Eq. (42) and the design point; `ds` from :func:`gallopkit.studies.design_map`."""
+    import matplotlib as mpl
+
+    methods = [str(m) for m in ds.modal_method.values]
+    pos = ds.position.values
+    coef = ds.coefficient.values
+    lim = float(ds.attrs["search_limit_m_s"])
+    with style():
+        fig = _figure(4.0 * len(methods) + 1.2, 4.0)
+        axes = np.atleast_1d(fig.subplots(1, len(methods), sharey=True))
+        cmap = mpl.colormaps["viridis"].with_extremes(over="#f5f5f5", bad="#f5f5f5")
+        finite = ds.critical_wind_speed.values[np.isfinite(ds.critical_wind_speed.values)]
+        top = 10.0 * math.ceil(float(finite.max()) / 10.0) if finite.size else lim
+        norm = mpl.colors.Normalize(0.0, top)
+        for ax, meth in zip(axes, methods):
+            U = ds.critical_wind_speed.sel({"modal_method": meth}).values.T  # (coefficient, position)
+            shown = np.where(np.isnan(U), lim * 1.001, U)
+            mesh = ax.pcolormesh(pos, coef, shown, cmap=cmap, norm=norm, shading="nearest", rasterized=True)
+            levels = [lv for lv in (20, 40, 60, 80, 100, 150, 200, 300, 400) if lv < top]
+            if levels and np.isfinite(U).sum() > 3:
+                cs = ax.contour(pos, coef, np.where(np.isnan(U), lim, U), levels=levels, colors="white",
+                                linewidths=0.6)
+                ax.clabel(cs, fontsize=6.5, fmt="%g")
+            ax.plot(pos, ds.optimal_coefficient.values, color=_RED, lw=1.2, ls="--", label=r"$c_{opt}$, Eq. (42)")
+            ax.plot(pos, ds.best_coefficient.sel({"modal_method": meth}).values, color="white", lw=0, marker=".", ms=4,
+                    label="highest $U_{cr}$ on the grid")
+            ax.plot([ds.attrs["design_position"]], [ds.attrs["design_coefficient"]], marker="*", ms=11,
+                    color=_RED, mec="white", ls="none", label="the paper's damper")
+            ax.set_yscale("log")
+            ax.set_xlabel("damper position d/L")
+            ax.set_title(f"{meth} modes, case {ds.attrs['case']}, N = {ds.attrs['n_modes']}")
+            ax.grid(False)
+        axes[0].set_ylabel("damper coefficient c [N s/m]")
+        axes[0].legend(loc="upper right", fontsize=7)
+        fig.colorbar(mesh, ax=list(axes), extend="max",
+                     label=f"critical $U(z_e)$ [m/s] (white: stable up to {lim:g})")
+    return fig
+
+
+def explorer_figure(ds, n_system_modes: int = 20):
+    """The explorer's eigenvalue plot: real parts of the system eigenvalues of the first case of
+    `ds` (as Fig. 3) and the largest real part of each case, with the critical speeds."""
+    import matplotlib as mpl
+
+    from .studies import max_growth_rate
+
+    cases = [str(c) for c in ds.case.values]
+    main = cases[0]
+    g = ds.sel(case=main)
+    U = ds.wind_speed.values
+    n = min(n_system_modes, int(np.isfinite(g.growth_rate.isel(wind_speed=0)).sum()))
+    mg = max_growth_rate(ds)
+    with style():
+        fig = _figure(7.0, 4.4)
+        ax = fig.subplots()
+        cmap = mpl.colormaps["Greys"]
+        for k in range(n):
+            gm = g.isel(mode=k)
+            ax.plot(U, gm.growth_rate.values, color=cmap(0.85 - 0.6 * k / max(n - 1, 1)), lw=0.9,
+                    ls="-" if str(gm.dominant_plane.values[0]) == "y" else "--")
+        for c in cases:
+            st = dict(FIG5_STYLES.get(c, {"color": _GREY}))
+            st.pop("marker", None)
+            st.pop("ms", None)
+            u = float(ds.critical_wind_speed.sel(case=c))
+            lab = f"max Re, {_label(c)}: " + (f"$U_{{cr}}$ = {u:.1f} m/s" if math.isfinite(u) else "stable")
+            ax.plot(U, mg.sel(case=c).values, label=lab, **{**st, "lw": 2.0, "alpha": 0.8})
+            if math.isfinite(u):
+                ax.plot([u], [0.0], marker="o", mfc="white", mec=st.get("color", _GREY), ls="none")
+        ax.axhline(0.0, color="black", lw=0.7)
+        ax.set_xlim(U[0], U[-1])
+        ax.set_xlabel(r"$U(z_e)$ [m/s]")
+        ax.set_ylabel(r"Re $\lambda$ [1/s]")
+        a = ds.attrs.get("damper_position")
+        r = ds.attrs.get("coefficient_ratio")
+        src = ds.attrs.get("coefficient_source", "")
+        ax.set_title(f"d/L = {a:.3f}, c = {r:.2f} c_opt, {src}" if a is not None else src, fontsize=8.5)
+        ax.legend(loc="lower left", fontsize=7)
+    return fig

@@ -1,0 +1,228 @@
+"""The workbook's notebooks: sources checked, and each executed with its quick parameters.
+
+Every notebook runs once (papermill, the project's kernel, a temporary folder) and the tests
+read what it wrote: its artefacts, and the key numbers of its ``summary.json`` and tables.
+Reference numbers and where they come from:
+
+- Fig. 5 critical speeds, the paper (Application section): 70, 80, 73, 85 m/s, within
+  ``FIG5_TOLERANCE`` (1.5 %: the paper reads them off its figure, to 1 m/s).
+- Mode 1 damping at d/L = 0.08, damper optimal (theory.md section 2): asymptotic 0.0384,
+  exact 0.0440, within ``DAMPING_TOLERANCE`` (the theory notes round to 3 digits).
+- The modal critical speeds below are gallopkit's own (system tests verify them): the tests
+  check that each notebook reports them, not the physics again; the FE reference is an
+  independent model.
+"""
+from __future__ import annotations
+
+import json
+import math
+from pathlib import Path
+
+import nbformat
+import numpy as np
+import pytest
+
+from gallopkit import pipeline
+from gallopkit.artefacts import read_table
+from gallopkit.dataset import open_dataset
+
+ROOT = Path(__file__).resolve().parents[1]
+NB_DIR = ROOT / "notebooks"
+PAPER = ROOT / "params" / "paper.yaml"
+NOTEBOOK_FILES = sorted(NB_DIR.glob("*.ipynb"))
+NAMES = [p.stem for p in NOTEBOOK_FILES]
+
+FIG5 = {"1.i": 70.0, "1.ii": 80.0, "1.i.r": 73.0, "1.ii.r": 85.0}
+FIG5_TOLERANCE = 0.015
+DAMPING_TOLERANCE = 2e-3  # relative, for 3-digit reference values
+THEORY_DAMPING = {"asymptotic": 0.0384, "exact": 0.0440}
+
+
+# ---------------------------------------------------------------------------------------
+# Sources
+def test_every_study_has_a_notebook():
+    assert sorted(NAMES) == sorted(pipeline.NOTEBOOKS)
+
+
+@pytest.mark.parametrize("path", NOTEBOOK_FILES, ids=NAMES)
+def test_source_has_tagged_parameters_and_no_outputs(path):
+    nb = nbformat.read(path, as_version=4)
+    nbformat.validate(nb)
+    tagged = [c for c in nb.cells if "parameters" in c.metadata.get("tags", [])]
+    assert len(tagged) == 1, "exactly one cell tagged 'parameters'"
+    for name in ("params_file", "output_dir", "quick"):
+        assert f"{name} =" in tagged[0].source, f"parameter {name} missing"
+    for c in nb.cells:
+        if c.cell_type == "code":
+            assert c.outputs == [], "committed outputs"
+            assert c.execution_count is None, "committed execution count"
+    assert nb.metadata["kernelspec"]["name"] == pipeline.KERNEL
+
+
+@pytest.mark.parametrize("path", NOTEBOOK_FILES, ids=NAMES)
+def test_source_opens_with_the_citation(path):
+    first = nbformat.read(path, as_version=4).cells[0]
+    assert first.cell_type == "markdown"
+    assert first.source.startswith("# ")
+    assert "Galloping analysis of a stay cable with an attached viscous damper" in first.source
+
+
+# ---------------------------------------------------------------------------------------
+# Execution
+@pytest.fixture(scope="module")
+def executed(tmp_path_factory):
+    """name -> folder of the notebook's quick run (each notebook runs once)."""
+    done = {}
+
+    def get(name):
+        if name not in done:
+            out = tmp_path_factory.mktemp(name)
+            pipeline.execute_notebook(NB_DIR / f"{name}.ipynb", out, params_file=PAPER, quick=True)
+            done[name] = out
+        return done[name]
+
+    return get
+
+
+def _summary(folder: Path) -> dict:
+    return json.loads((folder / "summary.json").read_text())
+
+
+@pytest.mark.parametrize("name", NAMES)
+def test_notebook_writes_its_artefacts(executed, name):
+    out = executed(name)
+    s = _summary(out)
+    assert s["study"] == name and s["findings"], "a summary with findings"
+    files = s["files"]
+    for ext in (".png", ".pdf", ".nc", ".csv"):
+        assert any(f.endswith(ext) for f in files), f"no {ext} artefact"
+    for f in files:
+        assert (out / f).stat().st_size > 0, f
+    assert (out / f"{name}.ipynb").exists(), "the executed notebook"
+    png = next(out / f for f in files if f.endswith(".png"))
+    from PIL import Image
+
+    info = Image.open(png).info
+    assert "gallopkit" in info["Software"] and "cable:" in info["Description"], "parameters in the PNG"
+    csv = next(out / f for f in files if f.endswith(".csv"))
+    head = csv.read_text().splitlines()[:3]
+    assert head[1].startswith("# gallopkit ") and "parameters" in head[2], "provenance header in the CSV"
+    nc = next(out / f for f in files if f.endswith(".nc"))
+    attrs = open_dataset(nc).attrs
+    assert attrs["study"] == name and "gallopkit_version" in attrs and "cable:" in attrs["params"]
+
+
+def test_fig2_damping_and_jump_condition(executed):
+    out = executed("fig2_mode_shapes")
+    numbers = _summary(out)["numbers"]
+    for method, ref in THEORY_DAMPING.items():
+        assert numbers[method]["damping_ratio_mode_1"] == pytest.approx(ref, rel=DAMPING_TOLERANCE)
+    t = read_table(out / "mode_shapes.csv")
+    exact = t[t.modal_method == "exact"]
+    assert (exact.jump_condition_residual < 1e-10).all()
+    ds = open_dataset(out / "mode_shapes.nc")
+    k = int(np.argmin(np.abs(ds.z_over_L.values - 0.08)))
+    np.testing.assert_allclose(ds.shape.values[:, :, k], 1.0, atol=1e-12)  # unity at the damper
+
+
+def test_fig3_only_the_first_across_wind_mode_gallops(executed):
+    out = executed("fig3_eigenvalues")
+    s = _summary(out)
+    assert s["numbers"]["unstable_system_modes"] == [2]
+    assert s["numbers"]["critical_wind_speed"] == pytest.approx(FIG5["1.i"], rel=FIG5_TOLERANCE)
+    t = read_table(out / "system_modes.csv")
+    assert len(t) == 20
+    assert set(t.plane_at_zero_wind[t.system_mode % 2 == 1]) == {"x"}  # odd: along-wind
+    assert set(t.plane_at_zero_wind[t.system_mode % 2 == 0]) == {"y"}
+
+
+def test_fig4_damper_and_coupling(executed):
+    out = executed("fig4_damper_and_coupling")
+    n = _summary(out)["numbers"]
+    assert n["critical_wind_speed"]["1.i"] == pytest.approx(FIG5["1.i"], rel=FIG5_TOLERANCE)
+    assert n["critical_wind_speed"]["1.ii"] >= FIG5["1.ii"]  # "stable up to 80 m/s"
+    assert n["critical_wind_speed"]["2.ii"] == 0.0 and n["critical_wind_speed"]["2.iii"] == 0.0
+    assert n["slope"]["2.ii"] > n["slope"]["2.iii"] > 0  # 2.ii above 2.iii, both through the origin
+    slopes = read_table(out / "slopes_without_damper.csv")
+    assert (slopes.relative_difference.abs() < 1e-9).all()  # closed forms, Eqs. (32)-(40)
+    assert (slopes.max_relative_deviation_from_line < 1e-9).all()
+
+
+@pytest.mark.parametrize("case", list(FIG5))
+def test_fig5_critical_speeds_against_the_paper(executed, case):
+    out = executed("fig5_complex_modes")
+    t = read_table(out / "critical_speeds.csv").set_index("case")
+    assert t.loc[case, "critical_wind_speed"] == pytest.approx(FIG5[case], rel=FIG5_TOLERANCE)
+    assert t.loc[case, "paper"] == FIG5[case]
+    assert t.loc[case, "plane"] == "y" and t.loc[case, "structural_mode"] == 1
+
+
+def _coupling_helps_by_hand(cd, cl, dcd, dcl):
+    """Eq. (37) against Eq. (40), written out here: does the 2DOF criterion beat the 1DOF one?"""
+    C = np.array([[2 * cd, dcd - cl], [2 * cl, cd + dcl]])
+    tr, det = np.trace(C), np.linalg.det(C)
+    c_xy = (tr - np.sqrt(complex(tr * tr - 4 * det))).real
+    return c_xy / 2 > cd + dcl  # less negative: slower growth, higher critical speed
+
+
+def test_aero_coefficients_decide_plane_coupling(executed):
+    out = executed("aero_coefficients")
+    t = read_table(out / "coefficient_sets.csv").set_index("coefficient_set")
+    assert len(t) == 3
+    for label, row in t.iterrows():
+        helps = _coupling_helps_by_hand(row.drag, row.lift, row.drag_slope, row.lift_slope)
+        assert row.coupling_without_damper.startswith("helps" if helps else "hurts"), label
+        with_damper = row["critical_wind_speed_1.i"] > row["critical_wind_speed_1.ii"]
+        assert row.coupling_with_damper.startswith("helps" if with_damper else "hurts"), label
+        assert f"plane coupling {row.coupling_without_damper} (" in row.verdict, label
+    # the computation, not the paper's text, decides Richardson's set
+    assert t.loc["Richardson (1988)", "coupling_without_damper"] == "hurts"
+    assert t.loc["Gjelstrup et al. (2012) B", "coupling_without_damper"] == "helps"
+    assert t.loc["Gjelstrup et al. (2012) A", "critical_wind_speed_1.i"] == pytest.approx(FIG5["1.i"],
+                                                                                         rel=FIG5_TOLERANCE)
+
+
+def test_exact_vs_asymptotic_at_the_paper_damper(executed):
+    n = _summary(executed("exact_vs_asymptotic"))["numbers"]
+    for method, ref in THEORY_DAMPING.items():
+        assert n[method]["damping_ratio_mode_1"] == pytest.approx(ref, rel=DAMPING_TOLERANCE)
+    assert n["asymptotic"]["critical_wind_speed"]["1.i"] == pytest.approx(FIG5["1.i"], rel=FIG5_TOLERANCE)
+    assert n["exact"]["critical_wind_speed"]["1.i"] > 1.1 * n["asymptotic"]["critical_wind_speed"]["1.i"]
+
+
+def test_mode_convergence_against_fe(executed):
+    out = executed("mode_convergence")
+    ds = open_dataset(out / "mode_convergence.nc")
+    exact0 = ds.critical_wind_speed.sel({"structural_damping_ratio": 0.0, "modal_method": "exact"})
+    fe = ds.fe_critical_wind_speed.sel(structural_damping_ratio=0.0)
+    modes = ds.critical_structural_mode.sel({"structural_damping_ratio": 0.0, "modal_method": "exact"})
+    # the quick list is N = 4, 10, 12, 24: first mode, a barely damped mode near n d/L = 1, a node mode
+    assert list(ds.n_modes.values) == [4, 10, 12, 24]
+    assert int(modes.sel(n_modes=4)) == 1 and int(modes.sel(n_modes=12)) in (11, 13)
+    assert 25.0 < float(exact0.sel(n_modes=12)) < 35.0
+    assert float(exact0.sel(n_modes=24)) == 0.0 and float(fe.sel(n_modes=24)) == 0.0
+    positive = fe.values > 0
+    np.testing.assert_allclose(exact0.values[positive], fe.values[positive], rtol=1e-4)
+    damped = ds.critical_structural_mode.sel({"structural_damping_ratio": 0.005, "modal_method": "exact"})
+    assert (damped.values == 1).all(), "0.5 % inherent damping: the first mode governs again"
+    findings = " ".join(_summary(out)["findings"])
+    assert "node at the damper" in findings
+
+
+def test_damper_design_map_holds_the_paper_damper(executed):
+    out = executed("damper_design_map")
+    ds = open_dataset(out / "damper_design_map.nc")
+    u = ds.critical_wind_speed.sel({"modal_method": "asymptotic"}).sel(
+        position=0.08, coefficient=ds.attrs["design_coefficient"])
+    assert float(u) == pytest.approx(FIG5["1.i"], rel=FIG5_TOLERANCE)
+    assert set(ds.modal_method.values) == {"asymptotic", "exact"}
+    t = read_table(out / "damper_design_map.csv")
+    assert len(t) == ds.critical_wind_speed.size
+
+
+def test_explorer_runs_headless_and_follows_the_slider(executed):
+    n = _summary(executed("explorer"))["numbers"]
+    assert n["first"]["1.i"] == pytest.approx(FIG5["1.i"], rel=FIG5_TOLERANCE)
+    assert n["moved"]["1.i"] < n["first"]["1.i"]  # a damper nearer the end damps less
+    assert n["redraws"] >= 3  # first state, slider moved, slider back
+    assert math.isfinite(n["moved"]["1.ii"])

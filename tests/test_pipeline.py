@@ -1,0 +1,119 @@
+"""The results pipeline (``gallopkit run``): replace-on-success, failures, progress, index,
+and byte-reproducible artefacts."""
+from __future__ import annotations
+
+import hashlib
+import io
+import json
+from pathlib import Path
+
+import nbformat
+import pytest
+from nbformat.v4 import new_code_cell, new_markdown_cell, new_notebook
+
+from gallopkit import __version__, pipeline
+from gallopkit.cli import main
+
+ROOT = Path(__file__).resolve().parents[1]
+PAPER = ROOT / "params" / "paper.yaml"
+
+
+def _notebook(path: Path, body: str) -> None:
+    params = new_code_cell('params_file = "x.yaml"\noutput_dir = "out"\nquick = False')
+    params.metadata["tags"] = ["parameters"]
+    nb = new_notebook(cells=[new_markdown_cell("# test"), params, new_code_cell(body)])
+    nb.metadata["kernelspec"] = {"name": pipeline.KERNEL, "display_name": "gallopkit", "language": "python"}
+    nbformat.write(nb, path)
+
+
+GOOD = """
+import json, pathlib
+out = pathlib.Path(output_dir)
+(out / "result.txt").write_text(f"quick={quick}")
+(out / "summary.json").write_text(json.dumps({"study": "good", "title": "A good study",
+    "findings": ["it worked"], "files": ["result.txt"], "params_name": "paper-gjelstrup2012a"}))
+"""
+BAD = "raise ValueError('deliberate failure for the test')"
+
+
+@pytest.fixture
+def workbook(tmp_path):
+    nb_dir = tmp_path / "notebooks"
+    nb_dir.mkdir()
+    _notebook(nb_dir / "good.ipynb", GOOD)
+    _notebook(nb_dir / "bad.ipynb", BAD)
+    return nb_dir
+
+
+def test_failing_notebook_keeps_its_previous_results_and_the_run_goes_on(workbook, tmp_path, capsys):
+    out = tmp_path / "results"
+    (out / "bad").mkdir(parents=True)
+    (out / "bad" / "old.txt").write_text("previous results")
+    progress = io.StringIO()
+    status = pipeline.run(params_file=PAPER, output=out, quick=True, notebooks_dir=workbook, stream=progress)
+    assert status == 1
+    assert (out / "bad" / "old.txt").read_text() == "previous results"
+    assert sorted(p.name for p in (out / "bad").iterdir()) == ["old.txt"]
+    assert (out / "good" / "result.txt").read_text() == "quick=True"
+    assert (out / "good" / "good.ipynb").exists()
+    lines = progress.getvalue().splitlines()
+    assert lines[0].startswith("[1/2] bad ...") and "FAILED" in lines[0]
+    assert lines[1].startswith("[2/2] good ...") and " ok " in lines[1]
+    err = capsys.readouterr().err
+    assert "notebook bad failed in cell 3" in err and "ValueError: deliberate failure" in err
+    assert "raise ValueError" in err  # the failing cell's source
+    assert not [p for p in out.iterdir() if p.name.startswith(".")], "no temporary folders left"
+
+
+def test_success_replaces_the_previous_results(workbook, tmp_path):
+    out = tmp_path / "results"
+    (out / "good").mkdir(parents=True)
+    (out / "good" / "stale.txt").write_text("from an older run")
+    status = pipeline.run(params_file=PAPER, output=out, only=["good"], notebooks_dir=workbook, stream=io.StringIO())
+    assert status == 0
+    assert not (out / "good" / "stale.txt").exists()
+    assert (out / "good" / "result.txt").read_text() == "quick=False"
+    executed = nbformat.read(out / "good" / "good.ipynb", as_version=4)
+    assert "start_time" not in executed.metadata["papermill"], "timestamps scrubbed"
+    assert executed.metadata["papermill"]["parameters"]["output_dir"] == "."
+    index = (out / "README.md").read_text()
+    assert "A good study" in index and "- it worked" in index and f"gallopkit {__version__}" in index
+
+
+def test_unknown_notebook_is_refused(capsys):
+    assert main(["run", "--only", "no_such_study"]) == 2
+    err = capsys.readouterr().err
+    assert "no_such_study" in err and "fig5_complex_modes" in err
+
+
+def test_bad_parameter_file_stops_the_run_before_any_notebook(tmp_path, capsys):
+    assert main(["run", "--params", str(tmp_path / "missing.yaml"), "--output", str(tmp_path / "r")]) == 2
+    assert "missing.yaml" in capsys.readouterr().err
+    assert not (tmp_path / "r").exists()
+
+
+def test_missing_kernel_is_reported(workbook, tmp_path):
+    with pytest.raises(ValueError, match="kernel 'no-such-kernel' is not installed"):
+        pipeline.run(params_file=PAPER, output=tmp_path / "r", notebooks_dir=workbook, kernel_name="no-such-kernel")
+
+
+def _digests(folder: Path) -> dict[str, str]:
+    return {p.name: hashlib.sha256(p.read_bytes()).hexdigest() for p in sorted(folder.iterdir())
+            if p.suffix in (".png", ".pdf", ".nc", ".csv")}
+
+
+def test_cli_run_writes_the_index_and_reproducible_artefacts(tmp_path, capsys):
+    a, b = tmp_path / "a", tmp_path / "b"
+    for out in (a, b):
+        assert main(["run", "--only", "fig5_complex_modes", "--quick", "--output", str(out)]) == 0
+    assert "[1/1] fig5_complex_modes ... ok" in capsys.readouterr().out
+    da, db = _digests(a / "fig5_complex_modes"), _digests(b / "fig5_complex_modes")
+    assert set(da) == {"critical_speeds.csv", "eigenvalues.nc", "fig5_complex_modes.pdf", "fig5_complex_modes.png"}
+    assert da == db, "artefacts differ between two runs"
+    index = (a / "README.md").read_text()
+    assert "| 1.i | xy coupled (with damper) | 70.27 | 70 |" in index
+    assert "cable.anchorage_height" in index and "wind.air_density" in index  # the inferred inputs
+    assert "quick mode" in index
+    assert "![fig5_complex_modes: fig5_complex_modes.png](fig5_complex_modes/fig5_complex_modes.png)" in index
+    summary = json.loads((a / "fig5_complex_modes" / "summary.json").read_text())
+    assert summary["gallopkit_version"] == __version__
