@@ -96,7 +96,7 @@ from . import aero, wind
 from .modes import damper_coefficient
 from ._blas import single_blas_thread
 from .params import Params, apply_overrides, params_to_yaml, parse_params
-from .system import critical_wind_speed
+from .system import CriticalSpeed, critical_wind_speed
 
 __all__ = [
     "FEModel",
@@ -541,18 +541,8 @@ class FECriticalSpeed:
     def as_dict(self) -> dict:
         """The keys of :meth:`gallopkit.system.CriticalSpeed.as_dict`, plus ``elements`` and
         ``error_estimate``."""
-        return {
-            "critical_wind_speed": self.speed,
-            "mode": self.system_mode,
-            "structural_mode": self.structural_mode,
-            "plane": self.plane,
-            "frequency": self.frequency,
-            "reduced_velocity": self.reduced_velocity,
-            "quasi_steady_doubtful": self.quasi_steady_doubtful,
-            "searched_up_to": self.searched_up_to,
-            "elements": self.elements,
-            "error_estimate": self.error_estimate,
-        }
+        # the same fields under the same names: the modal result's mapping, then the mesh's
+        return {**CriticalSpeed.as_dict(self), "elements": self.elements, "error_estimate": self.error_estimate}
 
 
 def _growth(e: _Eigen) -> float:
