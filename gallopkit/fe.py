@@ -491,7 +491,7 @@ def _check_speed(wind_speed) -> float:
 # ---------------------------------------------------------------------------------------
 # Critical wind speed
 @dataclass(frozen=True)
-class FECriticalSpeed:
+class FECriticalSpeed(CriticalSpeed):
     """Onset of galloping in the FE model (fields as :class:`gallopkit.system.CriticalSpeed`).
 
     Attributes
@@ -526,23 +526,14 @@ class FECriticalSpeed:
         for a single mesh.
     """
 
-    case: str
-    speed: float | None
-    system_mode: int | None
-    structural_mode: int | None
-    plane: str | None
-    frequency: float | None
-    reduced_velocity: float | None
-    searched_up_to: float
-    quasi_steady_doubtful: bool
-    elements: int
-    error_estimate: float | None
+    # the fields of gallopkit.system.CriticalSpeed, and the mesh's
+    elements: int = field(default=0, kw_only=True)
+    error_estimate: float | None = field(default=None, kw_only=True)
 
     def as_dict(self) -> dict:
         """The keys of :meth:`gallopkit.system.CriticalSpeed.as_dict`, plus ``elements`` and
         ``error_estimate``."""
-        # the same fields under the same names: the modal result's mapping, then the mesh's
-        return {**CriticalSpeed.as_dict(self), "elements": self.elements, "error_estimate": self.error_estimate}
+        return {**super().as_dict(), "elements": self.elements, "error_estimate": self.error_estimate}
 
 
 def _growth(e: _Eigen) -> float:
@@ -627,7 +618,8 @@ def _onset(model: FEModel, params: Params, edges: dict[str, float], expected: in
 def _describe(params: Params, speed, e: _Eigen | None, elements: int, error) -> FECriticalSpeed:
     stop = float(params.analysis.wind_speed.stop)
     if speed is None:
-        return FECriticalSpeed("full", None, None, None, None, None, None, stop, False, elements, error)
+        return FECriticalSpeed("full", None, None, None, None, None, None, stop, False,
+                               elements=elements, error_estimate=error)
     lam = e.eigenvalue
     i = int(np.argmax(lam.real))
     osc = lam.imag > 0
@@ -641,7 +633,7 @@ def _describe(params: Params, speed, e: _Eigen | None, elements: int, error) -> 
     rv = float(speed / (f * params.cable.width)) if f > 0 else None
     doubtful = speed == 0.0 or (rv is not None and rv < params.analysis.reduced_velocity_threshold)
     return FECriticalSpeed("full", speed, system_mode, structural_mode, plane, f, rv, stop, bool(doubtful),
-                           elements, error)
+                           elements=elements, error_estimate=error)
 
 
 def default_elements(n_modes: int) -> int:
