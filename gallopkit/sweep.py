@@ -247,7 +247,6 @@ def _stream(client, vary, data, case, chunks, attrs, path: Path, progress: bool,
     built only when it is submitted, so the client holds no more than two slabs whatever the
     size of the sweep. The file is written beside `path` and replaces it only when complete."""
     import h5netcdf
-    import h5py
 
     from .dataset import temporary_beside
 
@@ -271,8 +270,13 @@ def _stream(client, vary, data, case, chunks, attrs, path: Path, progress: bool,
                 var[:] = v
                 var.attrs["long_name"] = f"varied parameter {k}"
             for (n, at), dt in zip(_VARIABLES.items(), _DTYPES):
-                var = f.create_variable(n, tuple(keys), h5py.string_dtype() if dt.kind == "U" else dt)
+                # the one-letter plane as fixed-width UTF-8 (xarray decodes it to str): a
+                # variable-length string would put every element on HDF5's global heap,
+                # whose memory grows with the sweep
+                var = f.create_variable(n, tuple(keys), "S1" if dt.kind == "U" else dt)
                 var.attrs.update(at)
+                if dt.kind == "U":
+                    var.attrs["_Encoding"] = "utf-8"
 
             def submit(sl):
                 return client.compute([r.data for r in _lazy(vary, data, case, chunks, sl)])
@@ -284,7 +288,7 @@ def _stream(client, vary, data, case, chunks, attrs, path: Path, progress: bool,
                 sl, futs = pending.pop(0)
                 for n, fut in zip(_VARIABLES, futs):
                     val = fut.result()
-                    f.variables[n][sl] = val.astype(object) if val.dtype.kind == "U" else val
+                    f.variables[n][sl] = val.astype("S1") if val.dtype.kind == "U" else val
                 if bar is not None:
                     bar.update((sl.stop - sl.start) * row)
         os.replace(tmp, path)
