@@ -126,12 +126,11 @@ class PeakRSS:
 
 
 def _cluster(n):
-    from distributed import Client, LocalCluster
+    from distributed import Client
 
-    from gallopkit.sweep import _SINGLE_THREAD
+    from gallopkit.sweep import local_cluster
 
-    cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True, dashboard_address=":0",
-                           env=_SINGLE_THREAD)
+    cluster = local_cluster(n)  # the cluster a sweep makes for itself
     return cluster, Client(cluster)
 
 

@@ -18,7 +18,7 @@ import xarray as xr
 
 from .params import ParameterError, Params, apply_overrides, parse_params, params_to_yaml
 
-__all__ = ["sweep", "sweep_point", "parse_vary"]
+__all__ = ["sweep", "sweep_point", "parse_vary", "local_cluster"]
 
 _SINGLE_THREAD = {"OMP_NUM_THREADS": "1", "OPENBLAS_NUM_THREADS": "1", "MKL_NUM_THREADS": "1"}
 
@@ -97,16 +97,30 @@ def _check_vary(params: Params, vary: Mapping, case: str) -> dict:
     return out
 
 
+def local_cluster(n_workers: int):
+    """The LocalCluster of a sweep: single-threaded worker processes (a cluster of one
+    eigen-solve per core) and short diagnostic logs.
+
+    The scheduler of a LocalCluster runs in the calling process; its transition and event
+    logs (1000 and 10000 entries by default) are the part of the client's memory that grows
+    with a sweep's task count, and nobody reads them for a sweep's own cluster.
+    """
+    import dask
+    from distributed import LocalCluster
+
+    if n_workers < 1:
+        raise ParameterError(f"workers = {n_workers}: must be >= 1")
+    with dask.config.set({"distributed.admin.log-length": 100, "distributed.admin.low-level-log-length": 100}):
+        return LocalCluster(n_workers=n_workers, threads_per_worker=1, processes=True, dashboard_address=":0",
+                            env=_SINGLE_THREAD)
+
+
 def _client(workers, scheduler):
-    from distributed import Client, LocalCluster
+    from distributed import Client
 
     if scheduler is not None:
         return Client(scheduler), None
-    n = workers if workers is not None else (os.cpu_count() or 1)
-    if n < 1:
-        raise ParameterError(f"workers = {n}: must be >= 1")
-    cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True, dashboard_address=":0",
-                           env=_SINGLE_THREAD)
+    cluster = local_cluster(workers if workers is not None else (os.cpu_count() or 1))
     return Client(cluster), cluster
 
 
