@@ -95,7 +95,7 @@ from scipy.sparse.linalg import LinearOperator, eigs, splu
 from . import aero, wind
 from .modes import damper_coefficient
 from ._blas import single_blas_thread
-from .params import Params, apply_overrides, params_to_yaml, parse_params
+from .params import Params, params_to_yaml, with_overrides
 from .system import CriticalSpeed, critical_wind_speed
 
 __all__ = [
@@ -721,9 +721,7 @@ def critical_wind_speed_fe(params: Params, case: str = "full", elements: int | N
 # Convergence of the modal analysis against the FE reference
 def _variant(params: Params, structural_damping_ratio: float) -> Params:
     """`params` with ``cable.structural_damping_ratio`` replaced, validated."""
-    data = apply_overrides(params.model_dump(mode="json"),
-                           {"cable.structural_damping_ratio": float(structural_damping_ratio)})
-    return parse_params(data)
+    return with_overrides(params, {"cable.structural_damping_ratio": float(structural_damping_ratio)})
 
 
 @single_blas_thread

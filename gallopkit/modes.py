@@ -130,7 +130,7 @@ def _newton(theta, a, par, form, max_iter=12, tol=1e-14):
         iters[todo] += 1
         # converged: a negligible step, or a residual at the rounding level of F's terms
         # (near eta = 2 the roots are ill-conditioned and steps stall above 1e-14)
-        scale = 2.0 + 2.0 * np.abs(par[todo]) if form == "eta" else 2.0 + 2.0 * np.abs(par[todo])
+        scale = 2.0 + 2.0 * np.abs(par[todo])  # size of F's terms in either form
         conv[todo] = (np.abs(step) <= tol * np.maximum(1.0, np.abs(th_new))) | (
             (np.abs(f) <= 8 * np.finfo(float).eps * scale) & (np.abs(step) <= 1e-9 * np.maximum(1.0, np.abs(th_new))))
     return theta, conv, iters

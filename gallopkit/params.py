@@ -39,6 +39,7 @@ __all__ = [
     "parse_params",
     "apply_overrides",
     "params_to_yaml",
+    "with_overrides",
 ]
 
 #: Every analysis case of theory.md section 5 (paper's Case 1 and Case 2) and ``full``.
@@ -426,6 +427,11 @@ def load_params(path: str | Path, overrides: Mapping[str, Any] | Iterable[str] |
     if not isinstance(data, dict):
         raise ParameterError(f"parameter file {str(path)!r} must hold a mapping of keys, not {type(data).__name__}")
     return parse_params(apply_overrides(data, overrides))
+
+
+def with_overrides(params: Params, overrides: Mapping[str, Any] | Iterable[str]) -> Params:
+    """`params` with dotted-key overrides (as :func:`load_params` takes them), validated."""
+    return parse_params(apply_overrides(params.model_dump(mode="json"), overrides))
 
 
 def params_to_yaml(params: Params) -> str:

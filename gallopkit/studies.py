@@ -33,7 +33,7 @@ from . import aero
 from .artefacts import PAPER_CITATION
 from .dataset import eigenvalues
 from .modes import cable_modes, damper_coefficient, optimal_coefficient
-from .params import ParameterError, Params, apply_overrides, load_params, parse_params, params_to_yaml
+from .params import ParameterError, Params, load_params, params_to_yaml, with_overrides
 from .system import CASE_NAMES, closed_form_case2, critical_wind_speed
 
 __all__ = [
@@ -106,11 +106,6 @@ def wind_speeds(params: Params, quick: bool = False) -> np.ndarray:
         return w.values()
     n = int(math.ceil((w.stop - w.start) / QUICK_WIND_STEP))
     return np.linspace(w.start, w.stop, n + 1)
-
-
-def with_overrides(params: Params, overrides: Mapping) -> Params:
-    """`params` with dotted-key overrides (:func:`gallopkit.params.apply_overrides`), validated."""
-    return parse_params(apply_overrides(params.model_dump(mode="json"), overrides))
 
 
 def with_search_limit(params: Params, limit: float | None) -> Params:

@@ -25,7 +25,7 @@ import numpy as np
 
 from . import aero, wind
 from ._blas import single_blas_thread
-from .modes import Modes, cable_modes, quadrature
+from .modes import cable_modes, quadrature
 from .params import CASES, ParameterError, Params
 
 __all__ = ["Coordinates", "GallopingSystem", "assemble", "CriticalSpeed", "critical_wind_speed",
@@ -63,7 +63,7 @@ class Coordinates:
         True for the conjugate coordinate p-bar.
     eigenvalue, g : complex ndarray, shape (n,)
         Modal eigenvalue and constant of Eq. (A.8) (conjugated for p-bar).
-    bases : list
+    blocks : list of (basis, mode mask, conjugate, slice)
         The plane bases, with the slice of coordinates each contributes.
     """
 

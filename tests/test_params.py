@@ -1,5 +1,4 @@
 """Parameter files: loading, overrides and one clear message per invalid input."""
-import math
 import subprocess
 import sys
 

@@ -8,7 +8,7 @@ import xarray as xr
 
 import gallopkit
 from gallopkit.params import ParameterError
-from gallopkit.sweep import parse_vary, sweep, sweep_point
+from gallopkit.sweep import parse_vary, sweep
 from gallopkit.system import critical_wind_speed
 
 from conftest import PAPER

@@ -1,6 +1,5 @@
 """The galloping system (Eqs. 24-31): the paper's Figs. 3-5, closed forms, symmetry, datasets."""
 import json
-import math
 import subprocess
 import sys
 
