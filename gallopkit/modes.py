@@ -43,6 +43,7 @@ __all__ = [
     "Modes",
     "frequency_equation",
     "exact_wavenumbers",
+    "band_wavenumbers",
     "asymptotic_wavenumbers",
     "non_oscillatory_wavenumber",
     "optimal_coefficient",
@@ -124,7 +125,8 @@ def _newton(theta, a, par, form, max_iter=12, tol=1e-14):
             f, df, _ = _F_and_derivs(th, a, par[todo])
         else:
             f, df, _ = _F_and_derivs(th, a, None, s=par[todo])
-        step = f / df
+        with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
+            step = f / df  # a wild predictor far up the imaginary axis: not finite, not converged
         th_new = th - step
         theta[todo] = th_new
         iters[todo] += 1
@@ -136,7 +138,7 @@ def _newton(theta, a, par, form, max_iter=12, tol=1e-14):
     return theta, conv, iters
 
 
-def _continue(theta0, p0, p1, a, form, detour=0.3):
+def _continue(theta0, p0, p1, a, form, detour=0.3, escape=np.inf):
     """Adaptive predictor-corrector continuation of roots from parameter p0 to p1.
 
     form = 'eta': F(theta; eta = p); form = 's': G(theta; s = p), s = 1/eta.
@@ -147,6 +149,11 @@ def _continue(theta0, p0, p1, a, form, detour=0.3):
     and step. A step is accepted when Newton converges within a few iterations and the
     corrector lands close to the tangent predictor (so a branch cannot jump onto a
     neighbour); otherwise the step is quartered.
+
+    A branch whose modulus passes `escape` is left there (it has left the band of the
+    wanted roots: near eta = 2 a family of roots runs off to Im theta -> infinity), and a
+    branch whose step shrinks below 1e-13 stalls. Returns the roots, a mask of escaped
+    branches and a mask of stalled ones (their theta is where they stopped).
     """
     theta = np.asarray(theta0, dtype=complex).copy()
     nb = theta.size
@@ -158,6 +165,8 @@ def _continue(theta0, p0, p1, a, form, detour=0.3):
     t = np.zeros(nb)
     h = np.full(nb, 1.0 / 8.0)
     done = np.zeros(nb, dtype=bool)
+    escaped = np.zeros(nb, dtype=bool)
+    stalled = np.zeros(nb, dtype=bool)
     for _ in range(20000):
         act = ~done
         if not act.any():
@@ -185,16 +194,12 @@ def _continue(theta0, p0, p1, a, form, detour=0.3):
         t[acc] = tn[ok]
         h[acc] = np.minimum(h[acc] * 1.6, 0.5)
         h[rej] *= 0.25
-        if (h[rej] < 1e-13).any():
-            j = rej[np.argmin(h[rej])]
-            raise RootFindingError(
-                f"two roots merge near theta = {theta[j]:.6g} (d/L = {a}, at the end of the path): the damper "
-                "sits at a branch point where two modes coincide (a defective pair, no modal basis); "
-                "change the coefficient or position slightly (relative 1e-6 suffices)")
-        done = t >= 1.0
+        escaped |= np.abs(theta) > escape
+        stalled |= h < 1e-13
+        done = (t >= 1.0) | escaped | stalled
     else:  # pragma: no cover - the loop always ends well before
         raise RootFindingError("continuation did not finish")
-    return theta
+    return theta, escaped, stalled & ~escaped
 
 
 def _poles(a, count):
@@ -273,30 +278,147 @@ def exact_wavenumbers(a: float, eta: float, n_modes: int):
     After continuation the roots are checked distinct; extra branches beyond `n_modes`
     are followed so that the lowest `n_modes` in frequency are complete.
     """
+    _check_root_args(a, eta, n_modes)
+    theta, gamma = _roots(a, eta, n_modes + 4 + n_modes // 5, np.inf)
+    return theta[:n_modes], gamma
+
+
+def band_wavenumbers(a: float, eta: float, n_modes: int):
+    r"""The roots of the modal band: the `n_modes` oscillatory roots of smallest modulus.
+
+    The band of a basis of N modes is the N oscillatory roots of smallest
+    :math:`|\theta|` (smallest :math:`\omega = |\lambda|`, Eq. 11; the finite-element
+    model counts its modes the same way), with the non-oscillatory root when its
+    :math:`\gamma L` lies below the band edge, the midpoint between the N-th and the
+    (N+1)-th oscillatory modulus. Near :math:`\eta = 2` a family of roots localised at the
+    damper has :math:`\mathrm{Im}\,\theta \to \infty` (docs: theory, the damper modes
+    near the matched impedance); in frequency (Re) order they would be counted among the
+    lowest modes, by modulus they leave the band, continuously in :math:`\eta`.
+
+    Returns
+    -------
+    theta : complex ndarray, shape (n_modes,)
+        The band's oscillatory roots in frequency order (Re increasing).
+    gamma_L : float or None
+        The non-oscillatory root's :math:`\gamma L` when it lies in the band.
+    edge : float
+        The band edge in :math:`|\theta|`.
+    """
+    _check_root_args(a, eta, n_modes)
+    m = n_modes + 4 + n_modes // 5
+    while True:
+        # a branch beyond this modulus is outside the band of any of the first m roots
+        theta, gamma = _roots(a, eta, m, escape=(m + 2) * np.pi)
+        by_mod = theta[np.argsort(np.abs(theta), kind="stable")]
+        # complete when the band edge lies below where the untracked branches start (m pi);
+        # near eta = 2 up to half the branches leave (all of the odd ones at d/L = 0.5)
+        if by_mod.size > n_modes:
+            edge = 0.5 * (abs(by_mod[n_modes - 1]) + abs(by_mod[n_modes]))
+            if edge < (m - 1) * np.pi:
+                break
+        if m > 4 * n_modes + 40:  # pragma: no cover - twice the branches always suffice
+            raise RootFindingError(f"the band of {n_modes} modes could not be completed (d/L = {a}, eta = {eta})")
+        m *= 2
+    band = _frequency_order(by_mod[:n_modes])
+    if gamma is not None and gamma >= edge:
+        gamma = None
+    return band, gamma, float(edge)
+
+
+def _check_root_args(a, eta, n_modes):
     if not (0.0 < a < 1.0):
         raise ValueError(f"damper position a = d/L = {a} must lie strictly between 0 and 1")
     if not (eta >= 0.0 and math.isfinite(eta)):
         raise ValueError(f"eta = c/sqrt(Tm) = {eta} must be a finite number >= 0")
     if n_modes < 1:
         raise ValueError(f"n_modes = {n_modes} must be >= 1")
-    m = n_modes + 4 + n_modes // 5
+
+
+def _roots(a, eta, m, escape):
+    """The roots followed from the m lowest starting roots, in frequency order, and gamma L.
+
+    Branches that leave through `escape` (in modulus) are dropped; see :func:`_continue`.
+    """
     if eta == 0.0:
         theta = np.pi * np.arange(1, m + 1).astype(complex)
     elif eta <= 2.0:
         theta0 = np.pi * np.arange(1, m + 1).astype(complex)
-        theta = _continue(theta0, 0.0, eta, a, "eta")
+        theta, escaped, stalled = _continue(theta0, 0.0, eta, a, "eta", escape=escape)
+        theta, escaped = _settle_stalled(theta, escaped, stalled, a, eta, escape)
+        theta = theta[~escaped]
     else:
         s_t = 1.0 / eta
         s0 = min(s_t, 1e-9)
         theta0 = _pinned_start(a, m, s0)
         theta0, conv, _ = _newton(theta0, a, np.full(m, s0), "s")
-        theta = theta0 if s0 == s_t else _continue(theta0, s0, s_t, a, "s")
+        if s0 == s_t:
+            theta = theta0
+        else:
+            theta, escaped, stalled = _continue(theta0, s0, s_t, a, "s", escape=escape)
+            theta, escaped = _settle_stalled(theta, escaped, stalled, a, eta, escape)
+            theta = theta[~escaped]
     if eta > 0.0:  # eta = 0: the taut-string roots n pi are exact as they are
         theta = _polish(theta, a, eta)
     theta = _frequency_order(theta)
     _check_distinct(theta, a, eta)
     gamma = non_oscillatory_wavenumber(a, eta) if eta > 2.0 else None
-    return theta[:n_modes], gamma
+    return theta, gamma
+
+
+def _settle_stalled(theta, escaped, stalled, a, eta, escape):
+    r"""Finish the branches that stalled before the end of their path.
+
+    A branch of the damper-localised family (short-segment factor
+    :math:`|e^{2i\min(a,1-a)\theta}| < 10^{-3}`) stalls when :math:`\eta` is so close to 2 that
+    its root lies very far up the imaginary axis: at :math:`\eta = 2` exactly it is at
+    infinity (dropped); otherwise it is solved directly at the target from the large-Im
+    asymptote :math:`E_s = 1 - 2/\eta` with Newton on :math:`F/E_s`, which stays well
+    conditioned there. Any other stalled branch is two roots meeting (a branch point).
+    """
+    if not stalled.any():
+        return theta, escaped
+    theta, escaped = theta.copy(), escaped.copy()
+    short = min(a, 1.0 - a)
+    for j in np.flatnonzero(stalled):
+        th = theta[j]
+        localised = abs(eta - 2.0) < 1e-2 and np.exp(-2.0 * short * th.imag) < 1e-3
+        if not localised:
+            raise RootFindingError(
+                f"two roots merge near theta = {th:.6g} (d/L = {a}, eta = {eta}): the damper sits at a "
+                "branch point where two modes coincide (a defective pair); the exact modal basis cannot "
+                "be formed there: change the coefficient or position slightly (relative 1e-6 suffices) "
+                "or use the finite-element solver")
+        if eta == 2.0:
+            escaped[j] = True  # the family lies at infinity at the matched impedance
+            continue
+        root = _localised_root(th, a, eta)
+        if root is None:
+            raise RootFindingError(f"the damper-localised root near theta = {th:.6g} did not converge "
+                                   f"(d/L = {a}, eta = {eta})")
+        theta[j] = root
+        escaped[j] = abs(root) > escape
+    return theta, escaped
+
+
+def _localised_root(theta_guess, a, eta, max_iter=60):
+    """Newton on F/E_s (E_s the short segment's exponential) from the large-Im asymptote."""
+    b = a if a <= 0.5 else 1.0 - a  # the short segment; F is symmetric in a <-> 1 - a
+    r = 1.0 - 2.0 / eta
+    # asymptote E_s = exp(2 i b theta) = r, on the branch of the stalled root's real part
+    k = np.round((2.0 * b * theta_guess.real - np.angle(r)) / (2.0 * np.pi))
+    th = (np.angle(r) + 2.0 * np.pi * k - 1j * math.log(abs(r))) / (2.0 * b)
+    for _ in range(max_iter):
+        e1 = np.exp(2j * b * th)
+        e2 = np.exp(2j * (1.0 - b) * th)
+        ratio = np.exp(2j * (1.0 - 2.0 * b) * th)  # E2/E1, bounded for Im th >= 0
+        f = (2.0 - eta) / e1 + eta + eta * ratio - (2.0 + eta) * e2
+        df = (-2j * b * (2.0 - eta) / e1 + eta * 2j * (1.0 - 2.0 * b) * ratio
+              - (2.0 + eta) * 2j * (1.0 - b) * e2)
+        step = f / df
+        th = th - step
+        if abs(step) <= 1e-14 * max(1.0, abs(th)):
+            return complex(th)
+    return None
 
 
 def _frequency_order(theta):
@@ -359,6 +481,7 @@ def asymptotic_wavenumbers(a: float, eta: float, n_modes: int) -> np.ndarray:
     :math:`\beta_n L \approx n\pi[1 + a\, i\kappa_n/(1 + i\kappa_n)]`,
     :math:`\kappa_n = \eta n \pi a`.
     """
+    a = min(a, 1.0 - a)  # the frequency equation is symmetric in a <-> 1 - a
     n = np.arange(1, n_modes + 1)
     kappa = eta * n * np.pi * a
     return n * np.pi * (1.0 + a * 1j * kappa / (1.0 + 1j * kappa))
@@ -368,9 +491,13 @@ def optimal_coefficient(tension: float, mass_per_length: float, length: float,
                         position: float, tuned_mode: int = 1) -> float:
     r"""Krenk's optimum for mode n: :math:`\kappa_n = 1`, :math:`c = \sqrt{Tm}\,L/(n\pi d)` [N s/m].
 
+    `position` is d/L from the lower anchorage; d is the distance to the nearer anchorage
+    (a damper at 0.92 is tuned as one at 0.08).
+
     With it Eq. (42) gives :math:`\zeta_{opt} \approx d/(2L)` (asymptotically).
     """
-    return math.sqrt(tension * mass_per_length) / (tuned_mode * math.pi * position)
+    # the frequency equation is symmetric in d <-> L - d: what counts is the nearer anchorage
+    return math.sqrt(tension * mass_per_length) / (tuned_mode * math.pi * min(position, 1.0 - position))
 
 
 # ---------------------------------------------------------------------------------------
@@ -673,7 +800,7 @@ def damper_modes(length: float, tension: float, mass_per_length: float, position
         n = np.arange(1, n_modes + 1)
         node = np.zeros(n_modes, bool)
     else:
-        theta, gamma = exact_wavenumbers(position, eta, n_modes)
+        theta, gamma, _ = band_wavenumbers(position, eta, n_modes)
         n = np.arange(1, n_modes + 1)
         node = (theta.imag == 0.0) & (np.abs(np.sin(theta.real * position)) < 1e-8) & \
                (np.abs(np.sin(theta.real)) < 1e-8)
@@ -681,8 +808,44 @@ def damper_modes(length: float, tension: float, mass_per_length: float, position
             theta = np.append(theta, 1j * gamma)
             n = np.append(n, 0)
             node = np.append(node, False)
-    return Modes(plane, length, tension, mass_per_length, position, float(coefficient), method, n,
-                 theta, node, structural_damping_ratio)
+    modes = Modes(plane, length, tension, mass_per_length, position, float(coefficient), method, n,
+                  theta, node, structural_damping_ratio)
+    if method == "exact":
+        _check_conditioning(modes)
+    return modes
+
+
+#: Smallest self-orthogonality ratio of an exact mode that the truncated expansion accepts.
+SELF_ORTHOGONALITY_MIN = 0.05
+
+
+def self_orthogonality(modes: "Modes") -> np.ndarray:
+    r"""How far each mode is from self-orthogonal [-].
+
+    :math:`|g_k| / (|\lambda_k| m\int|\varphi_k|^2 dz + c|\varphi_k(d)|^2)`: the modal
+    constant of Eq. (A.8) against the size of its two terms, about 2 for a lightly damped
+    mode and tending to 0 when the mode becomes self-orthogonal, i.e. at a branch point (two
+    modes merging into a defective pair) and for the damper-localised modes as
+    :math:`\eta \to 2`. There :math:`G^{-1}` in Eq. (26) amplifies the aerodynamic coupling
+    without bound and a truncated modal expansion loses its accuracy.
+    """
+    z, w = modes.quadrature()
+    phi = modes.shape(z)
+    scale = (np.abs(modes.eigenvalue) * modes.mass_per_length * (w @ np.abs(phi) ** 2)
+             + modes.coefficient * modes.damper_value() ** 2)
+    return np.abs(modes.g) / scale
+
+
+def _check_conditioning(modes: "Modes") -> None:
+    ratio = self_orthogonality(modes)
+    k = int(np.argmin(ratio))
+    if ratio[k] < SELF_ORTHOGONALITY_MIN:
+        raise RootFindingError(
+            f"the exact modal basis is ill-conditioned at d/L = {modes.position:.6g}, eta = c/sqrt(Tm) = "
+            f"{modes.eta:.6g}: mode {int(modes.n[k])} (theta = {complex(modes.theta[k]):.4g}) is nearly "
+            f"self-orthogonal (ratio {ratio[k]:.1e} < {SELF_ORTHOGONALITY_MIN:g}), as a damper-localised mode "
+            "near eta = 2 or a pair of modes near a branch point is; a truncated modal expansion cannot "
+            "answer there: use the finite-element solver (--solver fe) or move the coefficient away")
 
 
 def string_modes(length, tension, mass_per_length, n_modes, plane="x", structural_damping_ratio=0.0):

@@ -8,13 +8,18 @@ import pytest
 from hypothesis import given, settings, strategies as st
 
 from gallopkit.modes import (
+    SELF_ORTHOGONALITY_MIN,
+    Modes,
+    RootFindingError,
     asymptotic_wavenumbers,
+    band_wavenumbers,
     cable_modes,
     damper_modes,
     exact_wavenumbers,
     frequency_equation,
     non_oscillatory_wavenumber,
     optimal_coefficient,
+    self_orthogonality,
 )
 
 import reference
@@ -243,14 +248,20 @@ def test_inherent_damping_is_classical(paper_path):
 def test_properties_random_cables(a, log_eta, n):
     """Random valid dampers: damping non-negative, roots sorted and distinct, bi-orthogonal."""
     eta = 10.0**log_eta
-    md = modes(a, eta, n)
+    try:
+        md = modes(a, eta, n)
+    except RootFindingError as exc:  # refused: it must be because the basis is ill-conditioned
+        assert "ill-conditioned" in str(exc)
+        assert _unguarded_ratio(a, eta, n) < SELF_ORTHOGONALITY_MIN
+        return
     assert np.all(md.damping_ratio >= 0)
     th = md.theta[md.oscillatory]
     assert np.all(np.diff(th.real) >= -1e-12)
     d = np.abs(th[:, None] - th[None, :]) + np.eye(th.size)
     assert d.min() > 1e-9
-    err, _ = biorthogonality(modes(a, eta, min(n, 8)))
-    assert err < 1e-8
+    if self_orthogonality(md).min() >= SELF_ORTHOGONALITY_MIN:
+        err, _ = biorthogonality(modes(a, eta, min(n, 8)))
+        assert err < 1e-8
 
 
 def test_asymptotic_formula_eq13():
@@ -262,7 +273,55 @@ def test_asymptotic_formula_eq13():
 
 def test_branch_point_is_a_clear_error():
     """a = 1/3, η = √3: two roots coincide at θ = 1.5π + 0.629πi (a defective pair)."""
-    from gallopkit.modes import RootFindingError
-
     with pytest.raises(RootFindingError, match="branch point where two modes coincide"):
         exact_wavenumbers(1 / 3, math.sqrt(3), 5)
+
+
+def _unguarded_ratio(a, eta, n):
+    """Self-orthogonality of the band's modes, built without the guard of damper_modes."""
+    theta, gamma, _ = band_wavenumbers(a, eta, n)
+    if gamma is not None:
+        theta = np.append(theta, 1j * gamma)
+    k = np.append(np.arange(1, n + 1), [0] * (gamma is not None))
+    md = Modes("y", L, T, M, a, eta * SQTM, "exact", k, theta, np.zeros(theta.size, bool))
+    return self_orthogonality(md).min()
+
+
+def test_optimal_coefficient_uses_the_nearer_anchorage():
+    """The frequency equation is symmetric in d <-> L - d (theory.md section 2): a damper at
+    0.92 L is tuned, and damps, exactly as one at 0.08 L."""
+    assert optimal_coefficient(T, M, L, 0.92, 1) == pytest.approx(optimal_coefficient(T, M, L, 0.08, 1), rel=1e-12)
+    c = optimal_coefficient(T, M, L, 0.92, 1)
+    zeta1 = {}
+    for method in ("exact", "asymptotic"):
+        near, far = damper_modes(L, T, M, 0.08, c, 8, method), damper_modes(L, T, M, 0.92, c, 8, method)
+        np.testing.assert_allclose(far.eigenvalue, near.eigenvalue, rtol=1e-10)
+        zeta1[method] = far.damping_ratio[0]
+    # theory.md section 2: exact 0.0440, asymptotic 0.0384 (not a quarter of them)
+    assert zeta1["exact"] == pytest.approx(0.0440, abs=5e-5)
+    assert zeta1["asymptotic"] == pytest.approx(0.0384, abs=5e-5)
+
+
+@pytest.mark.parametrize("a", [0.05, 0.08, 0.3, 0.45, 0.5, 0.7])
+def test_eta_two_exactly(a):
+    """At η = 2 the damper-localised family lies at infinity: the band is still found, every
+    root satisfies the frequency equation, and it is the limit of the bands on either side."""
+    N = 8
+    theta, gamma, _ = band_wavenumbers(a, 2.0, N)
+    assert gamma is None and theta.size == N
+    assert np.max(np.abs(frequency_equation(theta, a, 2.0))) < 1e-12
+    for delta in (1e-9, -1e-9):
+        near, _, _ = band_wavenumbers(a, 2.0 + delta, N)
+        # the localised roots near 2 lie far out of the band: only the normal ones remain
+        if a in (0.05, 0.08):
+            np.testing.assert_allclose(near, theta, atol=1e-6)
+
+
+def test_localised_root_far_up_the_axis():
+    """η within 1e-12 of 2 at d/L = 0.5: the localised root is at Im θ ≈ -ln|1 - 2/η| (F has
+    the factor (1 - E1)[2(1 + E1) - η(1 - E1)] there, so E1 = (η - 2)/(η + 2) exactly)."""
+    eta = 2.0 - 1e-12
+    theta, _ = exact_wavenumbers(0.5, eta, 3)
+    e1 = (eta - 2.0) / (eta + 2.0)
+    expected = (math.pi - 1j * math.log(abs(e1))) / 1.0  # 2 i a theta = ln E1, a = 1/2
+    assert theta[0] == pytest.approx(expected, rel=1e-9)
