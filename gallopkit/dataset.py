@@ -1,15 +1,26 @@
-"""Eigenvalue datasets: system eigenvalues over wind speed, case and mode, with critical speeds.
+"""Eigenvalue datasets, and the files gallopkit writes (checksummed netCDF, safe replaces).
 
-The returned :class:`xarray.Dataset` has dimensions ``wind_speed`` (U(z_e) [m s-1]),
+The :class:`xarray.Dataset` of :func:`eigenvalues` has dimensions ``wind_speed`` (U(z_e) [m s-1]),
 ``case`` and ``mode`` (system modes numbered by frequency at zero wind, see
 :func:`gallopkit.system.zero_wind_order`, followed as continuous branches across wind
 speed by eigenvector overlap, padded where a case has fewer modes).
+
+:func:`save` writes a dataset with checksums on every variable and :func:`open_dataset`
+verifies them (see the section "Files" below for the format, the temporary names, the
+folder lock and the interrupt handling that the pipeline and the sweeps share).
 """
 from __future__ import annotations
 
 import math
 import os
+import re
+import shutil
+import signal
+import socket
+import sys
 import tempfile
+import threading
+from contextlib import contextmanager
 from pathlib import Path
 
 import numpy as np
@@ -19,7 +30,8 @@ from ._blas import single_blas_thread
 from .params import CASES, ParameterError, Params, params_to_yaml
 from .system import assemble, critical_wind_speed, zero_wind_order, _track
 
-__all__ = ["eigenvalues", "save", "open_dataset", "PAPER_REFERENCE"]
+__all__ = ["eigenvalues", "save", "open_dataset", "verify", "FileIntegrityError", "ForeignFileError",
+           "PAPER_REFERENCE"]
 
 PAPER_REFERENCE = (
     "Galloping analysis of a stay cable with an attached viscous damper considering complex "
@@ -161,25 +173,187 @@ def eigenvalues(params: Params, cases=None, wind_speed=None) -> xr.Dataset:
     return ds
 
 
-def temporary_beside(path: Path) -> str:
-    """A new empty file beside `path` for an atomic write, with the ordinary permissions of
-    the umask (mkstemp alone would leave 0600 after the final rename)."""
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=path.name + ".", suffix=".tmp", dir=path.parent)
-    os.close(fd)
-    umask = os.umask(0)
-    os.umask(umask)
-    os.chmod(tmp, 0o666 & ~umask)
-    return tmp
+# ---------------------------------------------------------------------------------------
+# Files: checksummed netCDF, temporary names, stale temporaries, folder locks, interrupts
+#
+# Every netCDF file gallopkit writes (save(), hence the workbook's datasets, and a sweep's
+# file) stores every array variable chunked with HDF5's Fletcher-32 checksum, and marks the
+# file with the attribute ``gallopkit_checksums = "fletcher32"``. What HDF5 cannot filter
+# (scalars, which have no chunks, and variable-length strings) has a CRC-32 of its contents
+# in the file attribute ``gallopkit_crc32`` instead. open_dataset() reads every byte of
+# data once and refuses a file whose checksums do not match. The files stay
+# byte-reproducible: no timestamps, deterministic chunk shapes.
+
+class FileIntegrityError(ValueError):
+    """A file whose bytes are damaged: a checksum mismatch, a truncated or unreadable file."""
+
+
+class ForeignFileError(ValueError):
+    """A file gallopkit did not write: not netCDF-4 (HDF5), or without gallopkit's attributes."""
+
+
+#: File attribute of a file written with checksums on every variable.
+CHECKSUMS_ATTR = "gallopkit_checksums"
+#: File attribute: JSON {variable: CRC-32 of its contents} where Fletcher-32 cannot cover it.
+CRC_ATTR = "gallopkit_crc32"
+#: File attributes that say gallopkit wrote a file (the second one also before checksums).
+_OUR_ATTRS = (CHECKSUMS_ATTR, "gallopkit_version")
+#: netCDF-4's placeholder datasets of dimensions without a coordinate: no data.
+_DIMENSION_ONLY = b"This is a netCDF dimension but not a netCDF variable"
+
+
+def _is_dimension_only(d) -> bool:
+    name = d.attrs.get("NAME", b"")
+    return isinstance(name, bytes) and name.startswith(_DIMENSION_ONLY)
+
+
+def _needs_crc(d) -> bool:
+    import h5py
+
+    return not d.fletcher32 or h5py.check_vlen_dtype(d.dtype) is not None or d.dtype.kind == "O"
+
+
+def _content_crc(d) -> int:
+    """CRC-32 of a dataset's stored contents (for scalars and variable-length strings)."""
+    import zlib
+
+    data = np.asarray(d[()])
+    if data.dtype.kind != "O":
+        return zlib.crc32(np.ascontiguousarray(data).tobytes())
+    crc = 0
+    for x in data.ravel():
+        b = x if isinstance(x, bytes) else str(x).encode("utf-8")
+        crc = zlib.crc32(len(b).to_bytes(8, "little") + b, crc)
+    return crc
+
+
+def checksummed(ds: xr.Dataset) -> xr.Dataset:
+    """A shallow copy of `ds` whose array variables are encoded with Fletcher-32 checksums
+    (which needs chunked storage: h5py picks chunk shapes from the shape and dtype alone).
+
+    HDF5 filters neither scalars nor variable-length strings (text and objects): those get
+    a CRC-32 from :func:`seal` instead."""
+    ds = ds.copy(deep=False)
+    for v in ds.variables.values():
+        enc = {k: val for k, val in v.encoding.items() if k != "contiguous"}
+        if v.ndim and v.dtype.kind not in "UO" and enc.get("dtype") is not str:
+            enc["fletcher32"] = True
+        else:
+            enc.pop("fletcher32", None)
+        v.encoding = enc
+    return ds
+
+
+def seal(path) -> None:
+    """Mark a just-written netCDF file as gallopkit's, with CRC-32s of what Fletcher-32
+    does not cover; every file gallopkit writes goes through here before it is published."""
+    import json
+
+    import h5py
+
+    with h5py.File(path, "r+") as f:
+        crcs = {}
+
+        def visit(name, obj):
+            if isinstance(obj, h5py.Dataset) and not _is_dimension_only(obj) and _needs_crc(obj):
+                crcs[name] = _content_crc(obj)
+
+        f.visititems(visit)
+        if crcs:
+            f.attrs[CRC_ATTR] = json.dumps(crcs, sort_keys=True)
+        f.attrs[CHECKSUMS_ATTR] = "fletcher32"
+
+
+def _first_line(exc: BaseException) -> str:
+    text = str(exc).strip()
+    return text.splitlines()[0] if text else type(exc).__name__
+
+
+def verify(path, *, foreign: bool = False) -> str:
+    """Check a netCDF file by reading all its data once; return what could be checked.
+
+    Returns ``"checksums"`` for a file gallopkit wrote with checksums (every variable
+    verified), ``"unchecked"`` for one gallopkit wrote before it stored checksums (its
+    structure and readability checked, not its bytes: regenerate it) and ``"foreign"``
+    for another netCDF-4 file read with ``foreign=True`` (any checksums it has verified).
+
+    Raises
+    ------
+    FileIntegrityError
+        Damaged bytes: a checksum mismatch, a truncated or unreadable file.
+    ForeignFileError
+        Not netCDF-4/HDF5, or (without `foreign`) a netCDF-4 file without gallopkit's
+        attributes.
+    """
+    import json
+    import zlib  # noqa: F401 - _content_crc
+
+    import h5py
+
+    path = Path(path)
+    if not path.is_file():
+        raise FileNotFoundError(2, "No such file", str(path))
+    if not h5py.is_hdf5(path):
+        size = path.stat().st_size
+        raise ForeignFileError(f"{path}: not a netCDF-4 file written by gallopkit (no HDF5 signature"
+                               + ("; the file is empty)" if size == 0 else ")"))
+    try:
+        f = h5py.File(path, "r")
+    except OSError as exc:
+        raise FileIntegrityError(f"{path}: damaged or truncated file, it cannot be opened ({_first_line(exc)})") from None
+    with f:
+        try:
+            attrs = dict(f.attrs)
+        except (OSError, ValueError, TypeError) as exc:
+            raise FileIntegrityError(f"{path}: damaged file, its attributes cannot be read ({_first_line(exc)})") from None
+        ours = CHECKSUMS_ATTR in attrs
+        if not ours and not any(a in attrs for a in _OUR_ATTRS) and not foreign:
+            raise ForeignFileError(f"{path}: not written by gallopkit (no {' or '.join(_OUR_ATTRS)} attribute); "
+                                   "open_dataset(path, foreign=True) reads it anyway")
+        try:
+            crcs = json.loads(attrs.get(CRC_ATTR, "{}"))
+        except (TypeError, ValueError):
+            raise FileIntegrityError(f"{path}: damaged file (attribute {CRC_ATTR} unreadable)") from None
+        datasets = []
+        try:
+            f.visititems(lambda name, obj: datasets.append((name, obj)) if isinstance(obj, h5py.Dataset) else None)
+        except (OSError, ValueError, KeyError, RuntimeError) as exc:
+            raise FileIntegrityError(f"{path}: damaged file structure ({_first_line(exc)})") from None
+        for name, d in datasets:
+            try:
+                dict(d.attrs)
+                if _is_dimension_only(d) or d.size == 0:
+                    continue
+                if d.chunks is not None:
+                    for sl in d.iter_chunks():
+                        d[sl]
+                else:
+                    d[()]
+            except (OSError, ValueError, KeyError, RuntimeError) as exc:
+                what = ("checksum mismatch" if d.fletcher32 and "filter" in str(exc).lower()
+                        else f"cannot read it: {_first_line(exc)}")
+                raise FileIntegrityError(f"{path}: data corrupted ({what} in variable {name!r})") from None
+            if ours and _needs_crc(d):
+                if name not in crcs:
+                    raise FileIntegrityError(f"{path}: variable {name!r} has no checksum (the file was altered "
+                                             "after gallopkit wrote it)")
+                if _content_crc(d) != crcs[name]:
+                    raise FileIntegrityError(f"{path}: data corrupted (checksum mismatch in variable {name!r})")
+    if ours:
+        return "checksums"
+    return "unchecked" if any(a in attrs for a in _OUR_ATTRS) else "foreign"
 
 
 def save(ds: xr.Dataset, path) -> Path:
-    """Write `ds` to netCDF-4 (h5netcdf, complex values kept), atomically: a failed write
-    leaves an existing file as it was."""
+    """Write `ds` to netCDF-4 (h5netcdf, complex values kept) with Fletcher-32 checksums on
+    every variable, atomically: a failed or interrupted write leaves an existing file as it
+    was (and a temporary file of a killed process is removed by the next save beside it)."""
     path = Path(path)
+    remove_stale(path.parent, path.name)
     tmp = temporary_beside(path)
     try:
-        ds.to_netcdf(tmp, engine="h5netcdf", invalid_netcdf=True)
+        checksummed(ds).to_netcdf(tmp, engine="h5netcdf", invalid_netcdf=True)
+        seal(tmp)
         os.replace(tmp, path)
     finally:
         if os.path.exists(tmp):
@@ -187,7 +361,201 @@ def save(ds: xr.Dataset, path) -> Path:
     return path
 
 
-def open_dataset(path) -> xr.Dataset:
-    """Read a dataset written by :func:`save` (complex values and all), fully loaded."""
-    with xr.open_dataset(path, engine="h5netcdf") as ds:
-        return ds.load()
+def open_dataset(path, *, foreign: bool = False) -> xr.Dataset:
+    """Read a dataset written by :func:`save` or a sweep (complex values and all), fully
+    loaded, after verifying every checksum.
+
+    Parameters
+    ----------
+    path : str or Path
+    foreign : bool
+        Also read a netCDF-4 file that gallopkit did not write (without its attributes);
+        its own checksums, if any, are verified, but it may have none.
+
+    A file gallopkit wrote before it stored checksums (``gallopkit_version`` but no
+    ``gallopkit_checksums`` attribute) is read, its structure checked; its bytes cannot be,
+    so regenerate it (``make results``).
+
+    Raises
+    ------
+    FileIntegrityError
+        ``FILE: data corrupted (checksum mismatch in variable 'x')``, or a truncated or
+        damaged file.
+    ForeignFileError
+        Not a netCDF-4 file, or (without `foreign`) one without gallopkit's attributes.
+    """
+    verify(path, foreign=foreign)
+    try:
+        with xr.open_dataset(path, engine="h5netcdf") as ds:
+            ds = ds.load()
+    except OSError as exc:
+        raise FileIntegrityError(f"{path}: damaged file ({_first_line(exc)})") from None
+    for key in (CHECKSUMS_ATTR, CRC_ATTR):
+        ds.attrs.pop(key, None)
+    return ds
+
+
+# --- temporary files ---------------------------------------------------------------------
+#: ``.<target>.gallopkit-<host>-<pid>-<random>.tmp`` (or ``.old``): recognisable, so that a
+#: later run removes those of processes that are no longer alive, and only those.
+_TEMPORARY = re.compile(r"^\.(?P<name>.+)\.gallopkit-(?P<host>[A-Za-z0-9]*)-(?P<pid>\d+)-[A-Za-z0-9_]*\.(?:tmp|old)$")
+
+
+def _host() -> str:
+    return re.sub(r"[^A-Za-z0-9]", "", socket.gethostname())[:40]
+
+
+def temporary_prefix(name: str) -> str:
+    """Name prefix of this process's temporary files for the target `name`."""
+    return f".{name}.gallopkit-{_host()}-{os.getpid()}-"
+
+
+def _alive(pid: int) -> bool:
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except (PermissionError, OverflowError):
+        return True
+    return True
+
+
+def remove_stale(folder, name: str | None = None) -> list[Path]:
+    """Remove what killed gallopkit processes of this host left in `folder`: their
+    temporary files and folders (all, or those of the target `name`). Those of live
+    processes (a concurrent run) stay, and so does anything gallopkit did not name."""
+    host, removed = _host(), []
+    try:
+        entries = list(os.scandir(folder))
+    except OSError:
+        return removed
+    for e in entries:
+        m = _TEMPORARY.match(e.name)
+        if not m or m["host"] != host or (name is not None and m["name"] != name) or _alive(int(m["pid"])):
+            continue
+        try:
+            if e.is_dir(follow_symlinks=False):
+                shutil.rmtree(e.path)
+            else:
+                os.unlink(e.path)
+            removed.append(Path(e.path))
+        except OSError:
+            pass
+    return removed
+
+
+def _publishable_mode(path, directory: bool = False) -> None:
+    umask = os.umask(0)
+    os.umask(umask)
+    os.chmod(path, (0o777 if directory else 0o666) & ~umask)
+
+
+def temporary_beside(path: Path) -> str:
+    """A new empty file beside `path` for an atomic write (named by :func:`temporary_prefix`),
+    with the ordinary permissions of the umask (mkstemp alone would leave 0600 after the
+    final rename)."""
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(prefix=temporary_prefix(path.name), suffix=".tmp", dir=path.parent)
+    os.close(fd)
+    _publishable_mode(tmp)
+    return tmp
+
+
+def temporary_folder(folder: Path, name: str, suffix: str = ".tmp") -> Path:
+    """A new empty folder in `folder` for the target `name` (named by :func:`temporary_prefix`)."""
+    return Path(tempfile.mkdtemp(prefix=temporary_prefix(name), suffix=suffix, dir=folder))
+
+
+# --- folder locks ------------------------------------------------------------------------
+LOCK_NAME = ".gallopkit.lock"
+
+
+@contextmanager
+def folder_lock(folder):
+    """Hold the lock of `folder`: an exclusive ``flock`` on ``folder/.gallopkit.lock`` (the
+    file stays), so that gallopkit processes replacing results in one folder take turns; a
+    second one waits. A folder where the lock file cannot be created (read-only) is not
+    locked: nothing can be replaced in it either."""
+    try:
+        import fcntl
+    except ImportError:  # pragma: no cover - not POSIX
+        yield
+        return
+    try:
+        fd = os.open(Path(folder) / LOCK_NAME, os.O_RDWR | os.O_CREAT | os.O_CLOEXEC, 0o666)
+    except OSError:
+        yield
+        return
+    try:
+        fcntl.flock(fd, fcntl.LOCK_EX)
+        yield
+    finally:
+        os.close(fd)
+
+
+# --- interrupts --------------------------------------------------------------------------
+class _Interrupts:
+    installed = False
+    critical = 0
+    pending: int | None = None
+    interrupted = False
+
+
+_INTERRUPTS = _Interrupts()
+
+
+def _raise_for(signum: int):
+    if signum == signal.SIGINT:
+        raise KeyboardInterrupt
+    print(f"gallopkit: terminated ({signal.Signals(signum).name})", file=sys.stderr, flush=True)
+    raise SystemExit(128 + signum)
+
+
+def _on_signal(signum, frame):
+    _INTERRUPTS.interrupted = True
+    if _INTERRUPTS.critical:
+        _INTERRUPTS.pending = _INTERRUPTS.pending or signum
+        return
+    _raise_for(signum)
+
+
+def interrupted() -> bool:
+    """Whether SIGINT or SIGTERM arrived inside :func:`interruptible`."""
+    return _INTERRUPTS.interrupted
+
+
+@contextmanager
+def interruptible():
+    """Within it SIGINT raises KeyboardInterrupt and SIGTERM ``SystemExit(143)`` (instead of
+    ending the process at once), so that ``finally`` blocks remove temporary files, and both
+    wait for the end of an :func:`uninterrupted` section. Only in the main thread, and only
+    for signals that still have their default handlers."""
+    if threading.current_thread() is not threading.main_thread() or _INTERRUPTS.installed:
+        yield
+        return
+    previous = {}
+    for sig, default in ((signal.SIGINT, signal.default_int_handler), (signal.SIGTERM, signal.SIG_DFL)):
+        if signal.getsignal(sig) is default:
+            previous[sig] = signal.signal(sig, _on_signal)
+    _INTERRUPTS.installed, _INTERRUPTS.interrupted, _INTERRUPTS.pending = True, False, None
+    try:
+        yield
+    finally:
+        for sig, handler in previous.items():
+            signal.signal(sig, handler)
+        _INTERRUPTS.installed = False
+
+
+@contextmanager
+def uninterrupted():
+    """A section (a pair of renames) that SIGINT and SIGTERM do not cut in two: inside
+    :func:`interruptible` they take effect when it ends."""
+    _INTERRUPTS.critical += 1
+    try:
+        yield
+    finally:
+        _INTERRUPTS.critical -= 1
+        if not _INTERRUPTS.critical and _INTERRUPTS.pending is not None:
+            signum, _INTERRUPTS.pending = _INTERRUPTS.pending, None
+            _raise_for(signum)
