@@ -119,7 +119,7 @@ def _cmd_sweep(args):
     if args.workers is not None and args.workers < 1:
         raise ParameterError(f"--workers = {args.workers}: must be >= 1")
     ds = sweep(params, vary, case=args.case, output=args.output, workers=args.workers, scheduler=args.scheduler,
-               progress=not args.no_progress)
+               progress=not args.no_progress, resume=args.resume)
     crit = ds.critical_wind_speed
     print(f"wrote {args.output}: {dict(ds.sizes)}; critical U(z_e) from {float(crit.min()):.2f} to "
           f"{float(crit.max()):.2f} m/s, {int(crit.isnull().sum())} point(s) stable up to "
@@ -169,6 +169,8 @@ def build_parser():
     w.add_argument("--workers", type=int, default=None, help="local workers (default: one per core)")
     w.add_argument("--scheduler", default=None, metavar="ADDRESS", help="existing scheduler, e.g. tcp://host:8786")
     w.add_argument("--no-progress", action="store_true", help="no progress bar")
+    w.add_argument("--resume", action="store_true",
+                   help="continue the interrupted sweep of FILE.nc from the slabs in FILE.nc.partial")
     w.add_argument("-o", "--output", required=True, metavar="FILE.nc")
     w.set_defaults(func=_cmd_sweep)
 

@@ -3,20 +3,30 @@
 A sweep varies dotted parameter keys over given values (one dimension per key) and solves
 the critical speed of one case at every point of the grid. The points are computed with
 :func:`xarray.apply_ufunc` on dask arrays, on a :class:`distributed.LocalCluster` by
-default or on an existing cluster given its scheduler address, and streamed into a netCDF
-file chunk by chunk, so memory stays flat as the sweep grows.
+default or on an existing cluster given its scheduler address, and streamed slab by slab
+(along the first dimension) into ``OUTPUT.partial/``, so memory stays flat as the sweep
+grows; the netCDF file (checksummed, see :mod:`gallopkit.dataset`) is written from the
+slabs when all are done. An interrupted sweep keeps its completed slabs, and
+``resume=True`` (``gallopkit sweep --resume``) continues it. A point whose computation
+fails is recorded as failed (``status`` 1, ``failure_reason``) and the others are kept.
 """
 from __future__ import annotations
 
 import math
 import os
+import re
+import shutil
+import sys
 from collections.abc import Mapping, Sequence
 from pathlib import Path
 
 import numpy as np
 import xarray as xr
 
+from .dataset import (FileIntegrityError, interruptible, interrupted, remove_stale, seal, temporary_beside,
+                      uninterrupted)
 from .params import ParameterError, Params, apply_overrides, parse_params, params_to_yaml
+from .params import check_sweep_points
 
 __all__ = ["sweep", "sweep_point", "parse_vary", "local_cluster"]
 
@@ -39,13 +49,32 @@ def sweep_point(params: Params, values: Mapping, case: str):
     return _point(params.model_dump(mode="json"), tuple(values), tuple(values.values()), case)
 
 
+#: Longest failure reason kept for a point [characters].
+_REASON_LENGTH = 200
+#: The result of a point whose computation failed.
+_FAILED = (math.nan, -1, -1, "", math.nan)
+
+
+def _reason(exc: Exception) -> str:
+    text = " ".join(str(exc).split())
+    reason = f"{type(exc).__name__}: {text}" if text else type(exc).__name__
+    return reason if len(reason) <= _REASON_LENGTH else reason[: _REASON_LENGTH - 3] + "..."
+
+
 def _block(data, keys, case, *arrays):
+    """One task: the points of a chunk. A point whose computation raises (a combination of
+    values the parameters refuse, a root finder that fails) is recorded as failed, with
+    the reason; the others are kept."""
     shape = arrays[0].shape
     out = (np.empty(shape), np.empty(shape, np.int32), np.empty(shape, np.int32),
-           np.empty(shape, "<U1"), np.empty(shape))
+           np.empty(shape, "<U1"), np.empty(shape), np.zeros(shape, np.int8), np.full(shape, "", dtype=object))
     for idx in np.ndindex(shape):
         vals = tuple(a[idx].item() for a in arrays)
-        res = _point(data, keys, vals, case)
+        try:
+            res = _point(data, keys, vals, case)
+        except Exception as exc:  # noqa: BLE001 - the point is recorded as failed, with why
+            res = _FAILED
+            out[5][idx], out[6][idx] = 1, _reason(exc)
         for o, r in zip(out, res):
             o[idx] = r
     return out
@@ -67,6 +96,7 @@ def parse_vary(items: Sequence[str]) -> dict[str, np.ndarray]:
             raise ParameterError(f"--vary {item!r}: COUNT = {count} must be >= 1 and START, STOP finite")
         if key in vary:
             raise ParameterError(f"--vary {key}: the key is varied twice")
+        check_sweep_points({**{k: v.size for k, v in vary.items()}, key: count})  # before any allocation
         vary[key] = np.linspace(start, stop, count)
     return vary
 
@@ -99,7 +129,7 @@ def _check_vary(params: Params, vary: Mapping, case: str) -> dict:
 
 def local_cluster(n_workers: int):
     """The LocalCluster of a sweep: single-threaded worker processes (a cluster of one
-    eigen-solve per core) and short diagnostic logs.
+    eigen-solve per core) that ignore SIGINT (:func:`dask_setup`), and short diagnostic logs.
 
     The scheduler of a LocalCluster runs in the calling process; its transition and event
     logs (1000 and 10000 entries by default) are the part of the client's memory that grows
@@ -112,7 +142,21 @@ def local_cluster(n_workers: int):
         raise ParameterError(f"workers = {n_workers}: must be >= 1")
     with dask.config.set({"distributed.admin.log-length": 100, "distributed.admin.low-level-log-length": 100}):
         return LocalCluster(n_workers=n_workers, threads_per_worker=1, processes=True, dashboard_address=":0",
-                            env=_SINGLE_THREAD)
+                            env=_SINGLE_THREAD, preload=["gallopkit.sweep"])
+
+
+def dask_setup(worker) -> None:
+    """dask preload hook of the workers of a sweep's own cluster (:func:`local_cluster`):
+    they ignore SIGINT. A Ctrl-C in the terminal reaches the whole process group; the
+    sweep stops its workers itself, and a worker that took the signal would print a
+    traceback of its own. Nor do they warn about the tasks an interrupted sweep cancels."""
+    import logging
+    import signal
+    import threading
+
+    if threading.current_thread() is threading.main_thread():
+        signal.signal(signal.SIGINT, signal.SIG_IGN)
+    logging.getLogger("distributed.worker.state_machine").setLevel(logging.ERROR)
 
 
 def _client(workers, scheduler):
@@ -126,7 +170,7 @@ def _client(workers, scheduler):
 
 def sweep(params: Params, vary: Mapping[str, Sequence], case: str = "1.i", *, output=None,
           workers: int | None = None, scheduler: str | None = None, points_per_chunk: int | None = None,
-          progress: bool = True) -> xr.Dataset:
+          progress: bool = True, resume: bool = False) -> xr.Dataset:
     """Critical wind speeds over a grid of parameter values.
 
     Parameters
@@ -139,8 +183,9 @@ def sweep(params: Params, vary: Mapping[str, Sequence], case: str = "1.i", *, ou
     case : str
         The analysis case.
     output : path, optional
-        netCDF file the results are streamed into (atomically replaced when complete);
-        the returned dataset is then opened lazily from it.
+        netCDF file the results go to, slab by slab through ``OUTPUT.partial/`` (which
+        survives an interruption) and atomically replaced when complete; the returned
+        dataset is then opened lazily from it.
     workers : int, optional
         Workers of the local cluster (default: one per core).
     scheduler : str, optional
@@ -150,15 +195,39 @@ def sweep(params: Params, vary: Mapping[str, Sequence], case: str = "1.i", *, ou
         Grid points per task (default: about 8 tasks per worker, at most 500 points).
     progress : bool
         Show a progress bar.
+    resume : bool
+        Continue the interrupted sweep of `output` from the slabs its ``.partial`` folder
+        holds (its parameters, case and grid must be these exactly); the file is then the
+        same, byte for byte, as that of an uninterrupted sweep. Without it, a partial
+        sweep left by an earlier run is replaced (one line on stderr says so).
 
     Returns
     -------
     xarray.Dataset
         dims: one per varied key; variables ``critical_wind_speed`` [m s-1] (NaN where
-        nothing goes unstable up to ``analysis.wind_speed.stop``), ``mode``,
-        ``structural_mode`` (-1 where stable), ``plane`` and ``frequency`` [Hz].
+        nothing goes unstable up to ``analysis.wind_speed.stop``, or where the point
+        failed), ``mode``, ``structural_mode`` (-1 where stable or failed), ``plane``,
+        ``frequency`` [Hz], ``status`` (0 ok, 1 failed: the point's computation raised)
+        and ``failure_reason`` ('' where ok). One line on stderr counts the failed points.
     """
     vary = _check_vary(params, vary, case)
+    if resume and output is None:
+        raise ParameterError("resume: give the output file of the interrupted sweep")
+    with interruptible():
+        store = None
+        if output is not None:
+            output = Path(output)
+            remove_stale(output.parent, output.name)  # temporary files of killed sweeps
+            store = _Partial(output, _identity(params, case, vary))
+            store.acquire(resume)
+        try:
+            return _run(params, vary, case, output, store, workers, scheduler, points_per_chunk, progress)
+        finally:
+            if store is not None:
+                store.release()
+
+
+def _run(params, vary, case, output, store, workers, scheduler, points_per_chunk, progress) -> xr.Dataset:
     keys = tuple(vary)
     shape = tuple(v.size for v in vary.values())
     n_points = int(np.prod(shape))
@@ -179,14 +248,43 @@ def sweep(params: Params, vary: Mapping[str, Sequence], case: str = "1.i", *, ou
             fut = client.compute([r.data for r in res])
             if progress:
                 _progress(fut)
-            return _dataset(vary, [f.result() for f in fut], attrs)
-        return _stream(client, vary, data, case, tuple(chunks), attrs, Path(output), progress,
-                       slab_points=8 * n_workers * ppc)
+            ds = _dataset(vary, [f.result() for f in fut], attrs)
+            _report_failures(ds.status.values, ds.failure_reason.values)
+            return ds
+        row = int(np.prod(shape[1:])) if len(shape) > 1 else 1
+        store.begin(slab_rows=max(1, (2 * n_workers * ppc) // row), n_rows=shape[0])
+        _compute(client, vary, data, case, tuple(chunks), store, progress, row)
     finally:
+        _close(client, cluster)
+    _assemble(vary, attrs, store, output)
+    return xr.open_dataset(output, engine="h5netcdf")
+
+
+def _close(client, cluster) -> None:
+    """Close the client and the sweep's own cluster, quietly: after an interrupt, the
+    scheduler and the workers log the tasks they lose on the way down."""
+    import logging
+
+    quiet = {name: logging.getLogger(name) for name in ("distributed", "tornado", "asyncio")}
+    levels = {name: log.level for name, log in quiet.items()}
+    if interrupted():
+        for log in quiet.values():
+            log.setLevel(logging.CRITICAL)
+    try:
         client.close()
         if cluster is not None:
             cluster.close()
+    finally:
+        for name, log in quiet.items():
+            log.setLevel(levels[name])
 
+
+def _report_failures(status, reasons) -> None:
+    failed = int(np.count_nonzero(status))
+    if failed:
+        first = str(np.asarray(reasons)[np.asarray(status) != 0].flat[0])
+        print(f"gallopkit: sweep: {failed} of {status.size} point(s) failed (NaN speed, status = 1, the reason "
+              f"in failure_reason), e.g. {first}", file=sys.stderr, flush=True)
 
 #: The output variables of a sweep: name -> (attrs); dtypes follow _block's outputs.
 _VARIABLES = {
@@ -197,8 +295,11 @@ _VARIABLES = {
                         "flag_meanings": "stable_in_range"},
     "plane": {"long_name": "dominant plane at onset ('' where stable)"},
     "frequency": {"units": "Hz", "long_name": "damped frequency at onset"},
+    "status": {"units": "1", "long_name": "the point's computation: 0 ok, 1 failed (see failure_reason)",
+               "flag_values": np.array([0, 1], np.int8), "flag_meanings": "ok failed"},
+    "failure_reason": {"long_name": "why the point's computation failed ('' where it did not)"},
 }
-_DTYPES = tuple(np.dtype(t) for t in (np.float64, np.int32, np.int32, "<U1", np.float64))
+_DTYPES = tuple(np.dtype(t) for t in (np.float64, np.int32, np.int32, "<U1", np.float64, np.int8, object))
 
 
 def _coords(vary):
@@ -207,12 +308,14 @@ def _coords(vary):
 
 def _dataset(vary, arrays, attrs) -> xr.Dataset:
     keys = tuple(vary)
+    arrays = list(arrays)
+    arrays[-1] = np.asarray(arrays[-1]).astype(str)  # failure_reason
     return xr.Dataset({n: (keys, a, at) for (n, at), a in zip(_VARIABLES.items(), arrays)},
                       coords=_coords(vary), attrs=attrs)
 
 
 def _lazy(vary, data, case, chunks, rows: slice):
-    """The five outputs over the grid rows `rows` of the first key, as lazy dask arrays.
+    """The outputs over the grid rows `rows` of the first key, as lazy dask arrays.
 
     Only these rows' grid exists in the client, so a streamed sweep never holds the whole grid.
     """
@@ -227,11 +330,11 @@ def _lazy(vary, data, case, chunks, rows: slice):
 
 
 def _apply(inputs, data, keys, case):
-    """apply_ufunc over the dask-chunked grid: one task a chunk, five outputs."""
+    """apply_ufunc over the dask-chunked grid: one task a chunk, an output per variable."""
     from functools import partial
 
     return xr.apply_ufunc(partial(_block, data, keys, case), *inputs, dask="parallelized",
-                          output_core_dims=[[]] * 5, output_dtypes=list(_DTYPES))
+                          output_core_dims=[[]] * len(_DTYPES), output_dtypes=list(_DTYPES))
 
 
 def _attrs(params, case, keys):
@@ -255,60 +358,302 @@ def _progress(fut):
     progress(fut)
 
 
-def _stream(client, vary, data, case, chunks, attrs, path: Path, progress: bool, slab_points: int) -> xr.Dataset:
-    """Compute the sweep slab by slab along its first dimension and write each slab into a
-    netCDF file as it completes; two slabs are in flight at a time and each slab's graph is
-    built only when it is submitted, so the client holds no more than two slabs whatever the
-    size of the sweep. The file is written beside `path` and replaces it only when complete."""
-    import h5netcdf
+def _identity(params, case, vary) -> dict:
+    """What a partial sweep must share with the sweep that resumes it."""
+    from . import __version__
 
-    from .dataset import temporary_beside
+    return {"gallopkit_version": __version__, "case": case, "params": params_to_yaml(params),
+            "grid": [[k, str(v.dtype), v.tolist()] for k, v in vary.items()]}
 
-    keys = list(vary)
-    shape = [v.size for v in vary.values()]
-    row = int(np.prod(shape[1:])) if len(shape) > 1 else 1
-    rows = max(1, slab_points // row)
-    slabs = [slice(i, min(i + rows, shape[0])) for i in range(0, shape[0], rows)]
-    tmp = temporary_beside(path)
+
+def _difference(there: dict, here: dict) -> str:
+    """What differs between the identity of a partial sweep (there) and this one (here)."""
+    import difflib
+
+    if there.get("gallopkit_version") != here["gallopkit_version"]:
+        return f"gallopkit version ({there.get('gallopkit_version')} there, {here['gallopkit_version']} here)"
+    if there.get("case") != here["case"]:
+        return f"case ({there.get('case')} there, {here['case']} here)"
+    if there.get("params") != here["params"]:
+        a, b = str(there.get("params")).splitlines(), here["params"].splitlines()
+        for tag, i1, i2, j1, j2 in difflib.SequenceMatcher(None, a, b, autojunk=False).get_opcodes():
+            if tag != "equal":
+                old = " / ".join(x.strip() for x in a[i1:i2]) or "nothing"
+                new = " / ".join(x.strip() for x in b[j1:j2]) or "nothing"
+                return f"parameters ({old!r} there, {new!r} here)"
+        return "parameters"
+    ga, gb = there.get("grid") or [], here["grid"]
+    ka, kb = [g[0] for g in ga], [g[0] for g in gb]
+    if ka != kb:
+        return f"varied keys ({', '.join(ka)} there, {', '.join(kb)} here)"
+    for (k, ta, va), (_, tb, vb) in zip(ga, gb):
+        if len(va) != len(vb):
+            return f"grid of {k} ({len(va)} values there, {len(vb)} here)"
+        if ta != tb:
+            return f"grid of {k} (values of type {ta} there, {tb} here)"
+        for i, (x, y) in enumerate(zip(va, vb)):
+            if x != y:
+                return f"grid of {k} (value {i} is {x!r} there, {y!r} here)"
+    return "sweep"
+
+
+class _Partial:
+    """The partial results of a streamed sweep: ``OUTPUT.partial/`` holds ``manifest.json``
+    (what the sweep is: version, case, parameters, grid, and its slab layout), one
+    ``slab-NNNNNN-DIGEST.npz`` per completed slab (written atomically, named by the first
+    16 hex digits of its SHA-256, so a damaged one is recognised and computed again) and
+    ``lock`` (flock: one sweep at a time writes it)."""
+
+    def __init__(self, output: Path, identity: dict):
+        self.output = output
+        self.dir = Path(f"{output}.partial")
+        self.identity = identity
+        self.fd = None
+        self.slab_rows = None
+        self.done: dict[int, Path] = {}
+
+    # --- the lock ---------------------------------------------------------------------
+    def acquire(self, resume: bool) -> None:
+        import fcntl
+
+        lock = self.dir / "lock"
+        while True:
+            self.dir.mkdir(parents=True, exist_ok=True)
+            fd = os.open(lock, os.O_RDWR | os.O_CREAT | os.O_CLOEXEC, 0o666)
+            try:
+                fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+            except BlockingIOError:
+                os.close(fd)
+                raise ParameterError(f"output {self.output}: another gallopkit sweep is writing it now "
+                                     f"(its partial results are in {self.dir})") from None
+            try:
+                same = os.path.samestat(os.fstat(fd), os.stat(lock))
+            except FileNotFoundError:  # the sweep that held it finished and removed the folder
+                same = False
+            if same:
+                break
+            os.close(fd)
+        self.fd = fd
+        try:
+            self._prepare(resume)
+        except BaseException:
+            self.release()
+            raise
+
+    def release(self) -> None:
+        if self.fd is not None:
+            os.close(self.fd)
+            self.fd = None
+
+    # --- what an earlier run left -------------------------------------------------------
+    def _manifest(self):
+        import json
+
+        try:
+            return json.loads((self.dir / "manifest.json").read_text())
+        except (OSError, ValueError):
+            return None
+
+    def _slab_files(self) -> dict[int, Path]:
+        found = {}
+        for p in self.dir.iterdir():
+            m = re.fullmatch(r"slab-(\d{6})-([0-9a-f]{16})\.npz", p.name)
+            if m:
+                found[int(m[1])] = p
+        return found
+
+    def _clear(self, keep_manifest: bool = False) -> None:
+        for p in self.dir.iterdir():
+            if p.name == "lock" or (keep_manifest and p.name == "manifest.json"):
+                continue
+            if p.is_dir() and not p.is_symlink():
+                shutil.rmtree(p)
+            else:
+                p.unlink()
+
+    def _prepare(self, resume: bool) -> None:
+        manifest = self._manifest()
+        slabs = self._slab_files()
+        n = None if manifest is None else manifest.get("n_slabs")
+        if not resume:
+            if manifest is not None or slabs:
+                print(f"gallopkit: replacing the partial sweep {self.dir} left by an earlier run "
+                      f"({len(slabs)}{'' if n is None else f' of {n}'} slab(s) done; --resume would continue it)",
+                      file=sys.stderr, flush=True)
+            self._clear()
+            return
+        if manifest is None:
+            if slabs:
+                raise ParameterError(f"{self.dir}: cannot resume it, its manifest.json is missing or damaged; "
+                                     "run without --resume to start again")
+            print(f"gallopkit: no partial sweep of {self.output} to resume; starting from the beginning",
+                  file=sys.stderr, flush=True)
+            self._clear()
+            return
+        if manifest.get("identity") != self.identity:
+            raise ParameterError(f"{self.dir}: cannot resume it, it was started with a different "
+                                 f"{_difference(manifest.get('identity') or {}, self.identity)}; "
+                                 "run without --resume to start again")
+        for p in self.dir.iterdir():  # temporary files of the killed run
+            if p.name.endswith(".tmp"):
+                p.unlink()
+        self.slab_rows = int(manifest["slab_rows"])
+        self.done = {k: p for k, p in slabs.items() if k < int(manifest["n_slabs"])}
+        print(f"gallopkit: resuming the sweep from {self.dir}: {len(self.done)} of {manifest['n_slabs']} "
+              "slab(s) done", file=sys.stderr, flush=True)
+
+    # --- this run -----------------------------------------------------------------------
+    def begin(self, slab_rows: int, n_rows: int) -> None:
+        """Fix the slab layout (a resumed sweep keeps its own) and record the manifest."""
+        import json
+
+        if self.slab_rows is None:
+            self.slab_rows = slab_rows
+        n = -(-n_rows // self.slab_rows)
+        self.slabs = [slice(i * self.slab_rows, min((i + 1) * self.slab_rows, n_rows)) for i in range(n)]
+        if not (self.dir / "manifest.json").exists():
+            text = json.dumps({"identity": self.identity, "slab_rows": self.slab_rows, "n_slabs": n}, indent=1)
+            self._write("manifest.json", text.encode())
+
+    def _write(self, name: str, data: bytes) -> None:
+        tmp = temporary_beside(self.dir / name)
+        try:
+            with open(tmp, "wb") as fh:
+                fh.write(data)
+            os.replace(tmp, self.dir / name)
+        finally:
+            if os.path.exists(tmp):
+                os.unlink(tmp)
+
+    def store(self, k: int, arrays: dict) -> None:
+        import hashlib
+        import io
+
+        buf = io.BytesIO()
+        np.savez(buf, **arrays)
+        data = buf.getvalue()
+        name = f"slab-{k:06d}-{hashlib.sha256(data).hexdigest()[:16]}.npz"
+        self._write(name, data)
+        self.done[k] = self.dir / name
+
+    def load(self, k: int) -> dict | None:
+        """Slab `k` as stored, or None if it is missing or damaged."""
+        import hashlib
+        import io
+
+        p = self.done.get(k)
+        if p is None:
+            return None
+        try:
+            data = p.read_bytes()
+            if hashlib.sha256(data).hexdigest()[:16] != p.name[-20:-4]:
+                raise ValueError("digest")
+            with np.load(io.BytesIO(data), allow_pickle=False) as z:
+                return {n: z[n] for n in z.files}
+        except (OSError, ValueError, KeyError):
+            return None
+
+    def remove(self) -> None:
+        shutil.rmtree(self.dir, ignore_errors=True)
+
+
+def _slab_arrays(values) -> dict:
+    out = dict(zip(_VARIABLES, values))
+    out["failure_reason"] = np.asarray(out["failure_reason"]).astype(str)
+    return out
+
+
+def _compute(client, vary, data, case, chunks, store: _Partial, progress: bool, row: int) -> None:
+    """Compute the slabs (along the first dimension) that the partial store lacks and store
+    each as it completes; two slabs are in flight at a time and each slab's graph is built
+    only when it is submitted, so the client holds no more than two slabs whatever the
+    size of the sweep. A stored slab that is damaged is computed again."""
+    bad = [k for k in list(store.done) if store.load(k) is None or
+           store.load(k)["critical_wind_speed"].shape[0] != store.slabs[k].stop - store.slabs[k].start]
+    for k in bad:
+        print(f"gallopkit: slab {k} of {store.dir} is damaged; computing it again", file=sys.stderr, flush=True)
+        store.done.pop(k)
+    todo = [k for k in range(len(store.slabs)) if k not in store.done]
     bar = None
     if progress:
         from tqdm.auto import tqdm
 
-        bar = tqdm(total=int(np.prod(shape)), unit="point", desc="sweep")
+        total = int(np.prod([v.size for v in vary.values()]))
+        bar = tqdm(total=total, initial=total - sum((store.slabs[k].stop - store.slabs[k].start) * row for k in todo),
+                   unit="point", desc="sweep")
+    try:
+        def submit(k):
+            return client.compute([r.data for r in _lazy(vary, data, case, chunks, store.slabs[k])])
+
+        pending = [(todo[0], submit(todo[0]))] if todo else []
+        for i in range(len(todo)):
+            if i + 1 < len(todo):
+                pending.append((todo[i + 1], submit(todo[i + 1])))
+            k, futs = pending.pop(0)
+            store.store(k, _slab_arrays([f.result() for f in futs]))
+            if bar is not None:
+                bar.update((store.slabs[k].stop - store.slabs[k].start) * row)
+    finally:
+        if bar is not None:
+            bar.close()
+
+
+def _assemble(vary, attrs, store: _Partial, path: Path) -> None:
+    """Write the netCDF file from the stored slabs, in slab order, into a temporary file
+    beside `path` that replaces it when complete; the partial store goes with it. The
+    same slabs give the same bytes, however many runs computed them."""
+    import h5netcdf
+
+    keys = list(vary)
+    shape = [v.size for v in vary.values()]
+    slabs = [store.load(k) for k in range(len(store.slabs))]  # verified: each is read once more below
+    if any(s is None for s in slabs):
+        raise FileIntegrityError(f"{store.dir}: a slab was damaged while the sweep ran; run it again with --resume")
+    width = max([1] + [int(np.char.str_len(np.char.encode(s["failure_reason"], "utf-8")).max(initial=0))
+                       for s in slabs])
+    del slabs
+    chunk = (min(store.slab_rows, shape[0]), *shape[1:])
+    tmp = temporary_beside(path)
     try:
         with h5netcdf.File(tmp, "w") as f:
             f.attrs.update(attrs)
             for k, v in vary.items():
                 f.dimensions[k] = v.size
-                var = f.create_variable(k, (k,), v.dtype)
+                var = f.create_variable(k, (k,), v.dtype, chunks=(v.size,), fletcher32=True)
                 var[:] = v
                 var.attrs["long_name"] = f"varied parameter {k}"
             for (n, at), dt in zip(_VARIABLES.items(), _DTYPES):
-                # the one-letter plane as fixed-width UTF-8 (xarray decodes it to str): a
-                # variable-length string would put every element on HDF5's global heap,
-                # whose memory grows with the sweep
-                var = f.create_variable(n, tuple(keys), "S1" if dt.kind == "U" else dt)
+                # strings as fixed-width UTF-8 (xarray decodes them to str): variable-length
+                # ones would put every element on HDF5's global heap, whose memory grows with
+                # the sweep, and HDF5 cannot checksum them
+                kind = f"S{width}" if n == "failure_reason" else ("S1" if dt.kind == "U" else dt)
+                extra = {"compression": "gzip", "compression_opts": 4} if n == "failure_reason" else {}
+                var = f.create_variable(n, tuple(keys), kind, chunks=chunk, fletcher32=True, **extra)
                 var.attrs.update(at)
-                if dt.kind == "U":
+                if dt.kind in "UO":
                     var.attrs["_Encoding"] = "utf-8"
-
-            def submit(sl):
-                return client.compute([r.data for r in _lazy(vary, data, case, chunks, sl)])
-
-            pending = [(slabs[0], submit(slabs[0]))]
-            for k in range(len(slabs)):
-                if k + 1 < len(slabs):
-                    pending.append((slabs[k + 1], submit(slabs[k + 1])))
-                sl, futs = pending.pop(0)
-                for n, fut in zip(_VARIABLES, futs):
-                    val = fut.result()
-                    f.variables[n][sl] = val.astype("S1") if val.dtype.kind == "U" else val
-                if bar is not None:
-                    bar.update((sl.stop - sl.start) * row)
-        os.replace(tmp, path)
+            for k, sl in enumerate(store.slabs):
+                slab = store.load(k)
+                if slab is None:
+                    raise FileIntegrityError(f"{store.dir}: slab {k} was damaged while the sweep ran; "
+                                             "run it again with --resume")
+                for n in _VARIABLES:
+                    val = slab[n]
+                    f.variables[n][sl] = np.char.encode(val, "utf-8") if val.dtype.kind == "U" else val
+        seal(tmp)
+        with uninterrupted():
+            os.replace(tmp, path)
+            store.remove()
+        _report_failures_file(path)
     finally:
-        if bar is not None:
-            bar.close()
         if os.path.exists(tmp):
             os.unlink(tmp)
-    return xr.open_dataset(path, engine="h5netcdf")
+
+
+def _report_failures_file(path: Path) -> None:
+    import h5py
+
+    with h5py.File(path, "r") as f:
+        status = f["status"][()]
+        if np.count_nonzero(status):
+            _report_failures(status, np.char.decode(f["failure_reason"][()], "utf-8"))

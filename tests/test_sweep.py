@@ -78,3 +78,158 @@ def test_cli_sweep(tmp_path, cluster):
                           "-o", str(tmp_path / "bad.nc")], capture_output=True, text=True)
     assert bad.returncode == 2 and "Traceback" not in bad.stderr and "dampers.0.position = 0.0" in bad.stderr
     assert not (tmp_path / "bad.nc").exists()
+    clash = subprocess.run([sys.executable, "-m", "gallopkit", "sweep", str(PAPER), "--vary", "wind.reference_height=5:10:2",
+                            "--vary", "wind.roughness_length=0.3:8:2", "--case", "1.ii", "--scheduler",
+                            cluster.scheduler_address, "--no-progress", "-o", str(tmp_path / "clash.nc")],
+                           capture_output=True, text=True)
+    assert clash.returncode == 0, clash.stderr
+    assert "1 of 4 point(s) failed" in clash.stderr and "Traceback" not in clash.stderr
+
+
+def test_a_second_sweep_into_the_same_file_is_refused(tmp_path):
+    import fcntl
+    import os
+
+    partial = tmp_path / "busy.nc.partial"
+    partial.mkdir()
+    fd = os.open(partial / "lock", os.O_RDWR | os.O_CREAT)
+    fcntl.flock(fd, fcntl.LOCK_EX)  # as a running sweep holds it
+    try:
+        with pytest.raises(ParameterError, match="another gallopkit sweep is writing it now"):
+            sweep(gallopkit.load_params(PAPER), {"dampers.0.position": [0.05]}, output=tmp_path / "busy.nc",
+                  workers=1, progress=False)
+    finally:
+        os.close(fd)
+
+
+# ---------------------------------------------------------------------------------------
+# Failed points, checksummed files, resume
+@pytest.fixture(scope="module")
+def inproc():
+    """A cluster of one in-process worker (threads): cheap, and monkeypatches reach it."""
+    from distributed import LocalCluster
+
+    with LocalCluster(n_workers=1, threads_per_worker=1, processes=False, dashboard_address=":0") as c:
+        yield c
+
+
+#: (5, 8) is refused by the parameters (a log profile needs z_e > z0); each value alone is valid.
+CLASH = {"wind.reference_height": np.array([5.0, 10.0]), "wind.roughness_length": np.array([0.3, 8.0])}
+
+
+def test_a_failing_point_is_recorded_and_the_rest_kept(inproc, tmp_path, capfd):
+    p = gallopkit.load_params(PAPER)
+    ds = sweep(p, CLASH, case="1.ii", scheduler=inproc.scheduler_address, output=tmp_path / "f.nc",
+               points_per_chunk=1, progress=False)
+    assert ds.status.values.tolist() == [[0, 1], [0, 0]]
+    assert ds.status.attrs["flag_meanings"] == "ok failed"
+    reason = str(ds.failure_reason.values[0, 1])
+    assert reason.startswith("ParameterError: ") and "reference_height" in reason
+    assert np.isnan(ds.critical_wind_speed[0, 1]) and int(ds["mode"][0, 1]) == -1
+    assert [str(r) for r in ds.failure_reason.values.ravel()].count("") == 3
+    for i, j in ((0, 0), (1, 0), (1, 1)):
+        q = gallopkit.load_params(PAPER, {k: float(v[ij]) for (k, v), ij in zip(CLASH.items(), (i, j))})
+        assert float(ds.critical_wind_speed[i, j]) == critical_wind_speed(q, "1.ii").speed
+    ds.close()
+    assert "1 of 4 point(s) failed" in capfd.readouterr().err
+    assert gallopkit.dataset.verify(tmp_path / "f.nc") == "checksums"
+    back = gallopkit.open(tmp_path / "f.nc")
+    assert back.status.dtype == np.int8 and str(back.failure_reason.values[0, 1]) == reason
+
+
+def test_a_root_finder_failure_in_memory(inproc, monkeypatch, capfd):
+    """Any exception of one point's computation (here the root finder's, monkeypatched into
+    the in-process worker) fails that point only."""
+    from gallopkit import system
+    from gallopkit.modes import RootFindingError
+
+    real = system.critical_wind_speed
+
+    def flaky(params, case, **kw):
+        if params.dampers[0].position == 0.05:
+            raise RootFindingError("Newton did not converge (for the test)")
+        return real(params, case, **kw)
+
+    monkeypatch.setattr(system, "critical_wind_speed", flaky)
+    ds = sweep(gallopkit.load_params(PAPER), {"dampers.0.position": [0.03, 0.05, 0.08]}, case="1.ii",
+               scheduler=inproc.scheduler_address, points_per_chunk=1, progress=False)
+    assert ds.status.values.tolist() == [0, 1, 0]
+    assert str(ds.failure_reason.values[1]) == "RootFindingError: Newton did not converge (for the test)"
+    assert np.isnan(ds.critical_wind_speed[1]) and not np.isnan(ds.critical_wind_speed[[0, 2]]).any()
+    assert "1 of 3 point(s) failed" in capfd.readouterr().err
+
+
+GRID = {"dampers.0.position": np.linspace(0.03, 0.09, 6)}
+
+
+def _interrupted_sweep(p, out, monkeypatch, scheduler, case="1.ii"):
+    """A sweep that stops (KeyboardInterrupt) after computing its slabs, before the file."""
+    from gallopkit import sweep as sweep_module
+
+    def stop(*args, **kw):
+        raise KeyboardInterrupt
+
+    with monkeypatch.context() as m:
+        m.setattr(sweep_module, "_assemble", stop)
+        with pytest.raises(KeyboardInterrupt):
+            sweep(p, GRID, case=case, scheduler=scheduler, output=out, points_per_chunk=1, progress=False)
+
+
+def test_resume_checks_what_the_partial_sweep_was(inproc, tmp_path, monkeypatch, capfd):
+    p = gallopkit.load_params(PAPER)
+    out = tmp_path / "r.nc"
+    _interrupted_sweep(p, out, monkeypatch, inproc.scheduler_address)
+    partial = tmp_path / "r.nc.partial"
+    assert (partial / "manifest.json").exists() and len(list(partial.glob("slab-*.npz"))) >= 1
+    assert not out.exists() and not list(tmp_path.glob(".r.nc.*"))
+    addr = inproc.scheduler_address
+    q = gallopkit.load_params(PAPER, {"cable.tension": 3.7e6})
+    with pytest.raises(ParameterError, match=r"different parameters \('tension: 3690000.0' there, 'tension: 3700000.0' here\)"):
+        sweep(q, GRID, case="1.ii", scheduler=addr, output=out, progress=False, resume=True)
+    with pytest.raises(ParameterError, match=r"different case \(1.ii there, 1.i here\)"):
+        sweep(p, GRID, case="1.i", scheduler=addr, output=out, progress=False, resume=True)
+    with pytest.raises(ParameterError, match=r"different grid of dampers.0.position \(6 values there, 5 here\)"):
+        sweep(p, {"dampers.0.position": GRID["dampers.0.position"][:5]}, case="1.ii", scheduler=addr, output=out,
+              progress=False, resume=True)
+    with pytest.raises(ParameterError, match=r"different varied keys"):
+        sweep(p, {"dampers.0.coefficient": [1e5, 2e5]}, case="1.ii", scheduler=addr, output=out, progress=False,
+              resume=True)
+    assert partial.exists(), "a refused resume keeps the partial sweep"
+    capfd.readouterr()
+    sweep(p, GRID, case="1.ii", scheduler=addr, output=out, points_per_chunk=1, progress=False, resume=True).close()
+    assert "resuming the sweep from" in capfd.readouterr().err
+    assert not partial.exists() and sorted(x.name for x in tmp_path.iterdir()) == ["r.nc"]
+    ref = tmp_path / "ref" / "r.nc"
+    sweep(p, GRID, case="1.ii", scheduler=addr, output=ref, points_per_chunk=1, progress=False).close()
+    assert out.read_bytes() == ref.read_bytes(), "a resumed sweep writes the bytes of an uninterrupted one"
+
+
+def test_without_resume_a_stale_partial_sweep_is_replaced(inproc, tmp_path, monkeypatch, capfd):
+    p = gallopkit.load_params(PAPER)
+    out = tmp_path / "s.nc"
+    _interrupted_sweep(p, out, monkeypatch, inproc.scheduler_address, case="1.i")
+    capfd.readouterr()
+    ds = sweep(p, GRID, case="1.ii", scheduler=inproc.scheduler_address, output=out, points_per_chunk=1,
+               progress=False)
+    err = capfd.readouterr().err
+    assert err.count("\n") == 1 and "replacing the partial sweep" in err and "--resume" in err
+    assert ds.attrs["case"] == "1.ii" and not (tmp_path / "s.nc.partial").exists()
+    ds.close()
+
+
+def test_a_damaged_slab_is_computed_again(inproc, tmp_path, monkeypatch, capfd):
+    p = gallopkit.load_params(PAPER)
+    out = tmp_path / "d.nc"
+    _interrupted_sweep(p, out, monkeypatch, inproc.scheduler_address)
+    slab = sorted((tmp_path / "d.nc.partial").glob("slab-*.npz"))[0]
+    data = bytearray(slab.read_bytes())
+    data[len(data) // 2] ^= 0xFF
+    slab.write_bytes(bytes(data))
+    capfd.readouterr()
+    sweep(p, GRID, case="1.ii", scheduler=inproc.scheduler_address, output=out, points_per_chunk=1,
+          progress=False, resume=True).close()
+    assert "is damaged; computing it again" in capfd.readouterr().err
+    ref = tmp_path / "ref.nc"
+    sweep(p, GRID, case="1.ii", scheduler=inproc.scheduler_address, output=ref, points_per_chunk=1,
+          progress=False).close()
+    assert out.read_bytes() == ref.read_bytes()
