@@ -2,16 +2,42 @@
 
 The key names are the contract shared by the command line, the notebooks and the
 tests (see ``params/paper.yaml``). Every invalid input raises
-:class:`ParameterError` with one message that names the key, the value and what is
-allowed.
+:class:`ParameterError` with one line that names the key (dotted, list items by index),
+the value (shortened to 80 characters) and what is allowed; nothing is clipped or ignored.
+
+Reading YAML
+------------
+Files and ``--set`` values are read as YAML 1.2 (core schema): ``true``/``false`` are the
+only booleans (``yes``, ``no``, ``on``, ``off`` are text), ``~``/``null`` and an empty value
+are null, numbers are decimal (``3.69e6`` is a float). Forms that YAML 1.1 readers take as
+numbers, but that are not plain decimals here -- leading zeros (``010``, octal 8 in YAML
+1.1), ``0o17``, ``0x1F``, ``0b101``, digit separators (``215_11``) and base 60 (``1:30``,
+90 in YAML 1.1) -- are text, so a numeric key given one of them is an error that says so.
+A key given twice in one mapping is an error naming both lines. Explicit tags other than
+the core ones (``!!binary``, ``!!set``, ...) and merge keys (``<<``) are refused.
+
+Limits (module constants): a parameter file is at most :data:`MAX_FILE_BYTES`, nests at
+most :data:`MAX_NESTING` levels and holds at most :data:`MAX_YAML_VALUES` values counted
+after alias expansion (aliases ``*name`` are allowed, each expansion counts, so an alias
+"bomb" is refused in microseconds); the wind-speed grid has at most
+:data:`MAX_WIND_SPEEDS` points and the eigenvalue grid (wind speeds x cases x 2 n_modes)
+at most :data:`MAX_EIGENVALUE_GRID` values; ``aerodynamics.along_cable`` at most
+:data:`MAX_TABLE_ROWS` rows. :data:`MAX_FE_ELEMENTS` and :data:`MAX_SWEEP_POINTS` bound
+the command line's ``--elements`` and ``--vary``. Every physical value has a range (the
+field descriptions; :func:`allowed`) wide enough for any real cable, narrow enough that no
+derived quantity overflows.
 """
 from __future__ import annotations
 
+import copy
+import difflib
 import math
+import os
 import re
+import reprlib
 from collections.abc import Iterable, Mapping
 from pathlib import Path
-from typing import Annotated, Any, Literal, Union
+from typing import Any, Literal, Union
 
 import numpy as np
 import yaml
@@ -23,6 +49,7 @@ from pydantic import (
     field_validator,
     model_validator,
 )
+from pydantic_core import PydanticUndefined
 
 __all__ = [
     "ParameterError",
@@ -35,6 +62,19 @@ __all__ = [
     "AnalysisParams",
     "WindSpeedRange",
     "CASES",
+    "MAX_FILE_BYTES",
+    "MAX_NESTING",
+    "MAX_YAML_VALUES",
+    "MAX_WIND_SPEEDS",
+    "MAX_EIGENVALUE_GRID",
+    "MAX_TABLE_ROWS",
+    "MAX_FE_ELEMENTS",
+    "MAX_SWEEP_POINTS",
+    "MAX_OVERRIDES",
+    "MAX_DAMPER_COEFFICIENT",
+    "MAX_WIND_SPEED",
+    "allowed",
+    "check_sweep_points",
     "load_params",
     "parse_params",
     "apply_overrides",
@@ -45,15 +85,103 @@ __all__ = [
 #: Every analysis case of theory.md section 5 (paper's Case 1 and Case 2) and ``full``.
 CASES = ("1.i", "1.ii", "1.i.r", "1.ii.r", "2.i", "2.ii", "2.iii", "full")
 
+#: Largest parameter file read [bytes] (the paper's is 2 kB).
+MAX_FILE_BYTES = 1_000_000
+#: Deepest nesting of mappings and lists in a parameter file or a ``--set`` value.
+MAX_NESTING = 20
+#: Most values (scalars, mappings, lists) in one YAML document, counted after alias expansion.
+MAX_YAML_VALUES = 100_000
+#: Most points of the wind-speed grid ``analysis.wind_speed`` (e.g. 0 to 100 m/s in 0.01 m/s).
+MAX_WIND_SPEEDS = 10_001
+#: Most values of the eigenvalue dataset: wind speeds x cases x 2 n_modes (about 64 bytes each).
+MAX_EIGENVALUE_GRID = 10_000_000
+#: Most rows of ``aerodynamics.along_cable``.
+MAX_TABLE_ROWS = 1000
+#: Most finite elements of one mesh (``gallopkit critical --solver fe --elements``; 20000 take ~1 min).
+MAX_FE_ELEMENTS = 50_000
+#: Most points of a sweep grid (``gallopkit sweep --vary``, the product of the counts).
+MAX_SWEEP_POINTS = 1_000_000
+#: Most overrides in one call.
+MAX_OVERRIDES = 10_000
+#: Longest value echoed in a message [characters]; longer ones end in '...'.
+MAX_ECHO = 80
+#: Longest message [characters] (with the command line's "gallopkit: error: ", under 300).
+MAX_MESSAGE = 280
+
+
+# ----------------------------------------------------------------------------------------
+# Messages: one line, bounded.
+def _printable(text: str) -> str:
+    """`text` with every non-printable character escaped (so a message stays on one line)."""
+    if text.isprintable():
+        return text
+    return "".join(c if c.isprintable() else c.encode("unicode_escape").decode("ascii") for c in text)
+
+
+def _clip(text: str, n: int = MAX_ECHO) -> str:
+    text = _printable(str(text))
+    return text if len(text) <= n else text[: n - 3] + "..."
+
+
+_REPR = reprlib.Repr()
+_REPR.maxlevel = 3
+_REPR.maxstring = _REPR.maxother = _REPR.maxlong = MAX_ECHO
+_REPR.maxlist = _REPR.maxtuple = _REPR.maxdict = _REPR.maxset = _REPR.maxfrozenset = _REPR.maxarray = 8
+
+
+def _short(value: Any, n: int = MAX_ECHO) -> str:
+    """repr(value), bounded: at most `n` characters, never recursing deeply."""
+    try:
+        text = _REPR.repr(value)
+    except Exception:  # a value whose repr fails still gets a message
+        text = f"<{type(value).__name__}>"
+    return _clip(text, n)
+
+
+def _file_name(path: Any) -> str:
+    text = str(path)
+    if len(text) > 120:  # keep the file name's end
+        text = text[:40] + "..." + text[-77:]
+    return _printable(repr(text))
+
+
+def one_line(message: object, n: int = MAX_MESSAGE) -> str:
+    """`message` as one printable line of at most `n` characters."""
+    return _clip(" ".join(str(message).splitlines()), n)
+
 
 class ParameterError(ValueError):
-    """An invalid study parameter; the message names the key, the value and what is allowed."""
+    """An invalid study parameter; the message names the key, the value and what is allowed.
+
+    The message is always one line of at most :data:`MAX_MESSAGE` characters.
+    """
+
+    def __init__(self, message: object = ""):
+        super().__init__(one_line(message))
 
 
-# Real numbers: ints and floats, never bools or strings, never NaN or infinity.
-Real = Annotated[float, Field(strict=True, allow_inf_nan=False)]
-PositiveReal = Annotated[float, Field(strict=True, allow_inf_nan=False, gt=0)]
-NonNegativeReal = Annotated[float, Field(strict=True, allow_inf_nan=False, ge=0)]
+# ----------------------------------------------------------------------------------------
+# Numbers with a documented range
+def _g(x: float) -> str:
+    return f"{x:g}"
+
+
+def _range(lo, hi, *, gt=False, lt=False, unit="", default=PydanticUndefined, description="", integer=False):
+    """A Field for a real (or integer) in [lo, hi] (open ends with gt/lt), its range in the
+    description and in ``json_schema_extra['allowed']`` (a template with ``{name}``)."""
+    text = f"{_g(lo)} {'<' if gt else '<='} {{name}} {'<' if lt else '<='} {_g(hi)}" + (f" [{unit}]" if unit else "")
+    kw = {"gt" if gt else "ge": lo, "lt" if lt else "le": hi}
+    if not integer:
+        kw["allow_inf_nan"] = False
+    desc = (f"{description}; " if description else "") + "allowed " + text.replace("{name}", "x")
+    return Field(default, description=desc, strict=True, json_schema_extra={"allowed": text}, **kw)
+
+
+def _allowed_text(field, name: str) -> str | None:
+    extra = getattr(field, "json_schema_extra", None)
+    if isinstance(extra, dict) and "allowed" in extra:
+        return str(extra["allowed"]).replace("{name}", name)
+    return None
 
 
 class _Model(BaseModel):
@@ -63,16 +191,16 @@ class _Model(BaseModel):
 class CableParams(_Model):
     """The taut cable (theory.md section 1)."""
 
-    length: PositiveReal = Field(description="Cable length L [m]")
-    tension: PositiveReal = Field(description="Tension T [N]")
-    mass_per_length: PositiveReal = Field(description="Mass per unit length m [kg/m]")
-    width: PositiveReal = Field(description="Reference width b of the cross-section [m]")
-    inclination: Annotated[float, Field(strict=True, allow_inf_nan=False, ge=0, le=90)] = Field(
-        description="Inclination from the horizontal [deg]")
-    anchorage_height: NonNegativeReal = Field(
-        description="Height of the lower anchorage (z = 0) above ground [m]")
-    structural_damping_ratio: Annotated[float, Field(strict=True, allow_inf_nan=False, ge=0, lt=1)] = Field(
-        0.0, description="Inherent damping ratio, classical, every mode and both planes [-]")
+    length: float = _range(1e-3, 1e5, unit="m", description="Cable length L")
+    tension: float = _range(1.0, 1e10, unit="N", description="Tension T")
+    mass_per_length: float = _range(1e-3, 1e5, unit="kg/m", description="Mass per unit length m")
+    width: float = _range(1e-3, 10.0, unit="m", description="Reference width b of the cross-section")
+    inclination: float = _range(0.0, 90.0, unit="deg", description="Inclination from the horizontal")
+    anchorage_height: float = _range(0.0, 1e4, unit="m",
+                                     description="Height of the lower anchorage (z = 0) above ground")
+    structural_damping_ratio: float = _range(
+        0.0, 1.0, lt=True, default=0.0,
+        description="Inherent damping ratio, classical, every mode and both planes [-]")
 
     @property
     def wave_speed(self) -> float:
@@ -85,23 +213,30 @@ class CableParams(_Model):
         return math.sqrt(self.tension * self.mass_per_length)
 
 
+#: Largest damper coefficient [N s/m] (the eta = c / sqrt(T m) of any cable stays finite).
+MAX_DAMPER_COEFFICIENT = 1e12
+_COEFFICIENT_ALLOWED = f"'optimal' or 0 <= {{name}} <= {_g(MAX_DAMPER_COEFFICIENT)} [N s/m]"
+
+
 class DamperParams(_Model):
     """A viscous damper (dashpot) at z = d in one plane."""
 
     plane: Literal["x", "y"]
-    position: Annotated[float, Field(strict=True, allow_inf_nan=False, gt=0, lt=1)] = Field(
-        description="d/L, strictly between 0 and 1 [-]")
-    coefficient: Union[Literal["optimal"], NonNegativeReal] = Field(
-        description="Damper coefficient c [N s/m] or 'optimal' (Krenk optimum for tuned_mode)")
-    tuned_mode: Annotated[int, Field(strict=True, ge=1)] = 1
+    position: float = _range(0.0, 1.0, gt=True, lt=True, unit="d/L", description="Damper position d/L")
+    coefficient: Union[Literal["optimal"], float] = Field(
+        description="Damper coefficient c [N s/m] or 'optimal' (Krenk optimum for tuned_mode); allowed "
+                    + _COEFFICIENT_ALLOWED.replace("{name}", "c"),
+        json_schema_extra={"allowed": _COEFFICIENT_ALLOWED})
+    tuned_mode: int = _range(1, 1000, default=1, integer=True, description="Mode the optimal coefficient tunes")
 
     @field_validator("coefficient", mode="before")
     @classmethod
     def _coefficient(cls, v):
-        ok = v == "optimal" or (isinstance(v, (int, float)) and not isinstance(v, bool)
-                                and math.isfinite(v) and v >= 0)
+        ok = v == "optimal" if isinstance(v, str) else (
+            isinstance(v, (int, float)) and not isinstance(v, bool)
+            and math.isfinite(v) and 0 <= v <= MAX_DAMPER_COEFFICIENT)
         if not ok:
-            raise ValueError("must be a number >= 0 [N s/m] or 'optimal'")
+            raise ValueError("allowed is " + _COEFFICIENT_ALLOWED.replace("{name}", "coefficient"))
         return v
 
 
@@ -109,11 +244,12 @@ class WindParams(_Model):
     """Mean wind profile and direction (Eqs. 31, 41)."""
 
     profile: Literal["log", "power", "uniform"]
-    roughness_length: PositiveReal | None = Field(None, description="z0 for the log profile [m]")
-    exponent: PositiveReal | None = Field(None, description="alpha for the power profile [-]")
-    reference_height: PositiveReal = Field(description="Reference height z_e [m]")
-    air_density: PositiveReal = Field(description="Air density rho [kg/m3]")
-    angle: Real = Field(0.0, description="Wind direction from the x axis [deg]")
+    roughness_length: float | None = _range(1e-6, 10.0, unit="m", default=None,
+                                            description="z0 for the log profile")
+    exponent: float | None = _range(1e-3, 1.0, default=None, description="alpha for the power profile [-]")
+    reference_height: float = _range(1e-3, 1e4, unit="m", description="Reference height z_e")
+    air_density: float = _range(0.1, 10.0, unit="kg/m3", description="Air density rho")
+    angle: float = _range(-360.0, 360.0, unit="deg", default=0.0, description="Wind direction from the x axis")
 
     @model_validator(mode="after")
     def _profile_needs(self):
@@ -128,31 +264,37 @@ class WindParams(_Model):
         return self
 
 
+_COEF = dict(unit="-", description="Force coefficient")
+_SLOPE = dict(unit="1/rad", description="Slope of the force coefficient")
+
+
 class AeroRow(_Model):
     """One row of aerodynamic coefficients at a station z/L along the cable."""
 
-    z_over_L: Annotated[float, Field(strict=True, allow_inf_nan=False, ge=0, le=1)]
-    drag: Real
-    lift: Real
-    drag_slope: Real
-    lift_slope: Real
-    width: PositiveReal | None = None
+    z_over_L: float = _range(0.0, 1.0, unit="-", description="Station z/L")
+    drag: float = _range(-100.0, 100.0, **_COEF)
+    lift: float = _range(-100.0, 100.0, **_COEF)
+    drag_slope: float = _range(-1000.0, 1000.0, **_SLOPE)
+    lift_slope: float = _range(-1000.0, 1000.0, **_SLOPE)
+    width: float | None = _range(1e-3, 10.0, unit="m", default=None, description="Reference width b here")
 
 
 class AeroParams(_Model):
     """Quasi-steady aerodynamic coefficients (Eq. 23); slopes per radian."""
 
     source: str = ""
-    drag: Real
-    lift: Real
-    drag_slope: Real
-    lift_slope: Real
+    drag: float = _range(-100.0, 100.0, **_COEF)
+    lift: float = _range(-100.0, 100.0, **_COEF)
+    drag_slope: float = _range(-1000.0, 1000.0, **_SLOPE)
+    lift_slope: float = _range(-1000.0, 1000.0, **_SLOPE)
     along_cable: tuple[AeroRow, ...] | None = Field(
-        None, description="Table over z/L, linearly interpolated; replaces the constants")
+        None, description=f"Table over z/L, linearly interpolated; replaces the constants; 2 to {MAX_TABLE_ROWS} rows")
 
     @field_validator("along_cable", mode="before")
     @classmethod
     def _rows_as_tuple(cls, v):
+        if isinstance(v, (list, tuple)) and len(v) > MAX_TABLE_ROWS:
+            raise ValueError(f"aerodynamics.along_cable has {len(v)} rows; at most {MAX_TABLE_ROWS} are allowed")
         return tuple(v) if isinstance(v, list) else v
 
     @model_validator(mode="after")
@@ -165,10 +307,10 @@ class AeroParams(_Model):
             z = [r.z_over_L for r in rows]
             if any(b <= a for a, b in zip(z, z[1:])):
                 raise ValueError(
-                    f"aerodynamics.along_cable z_over_L = {z} must increase strictly")
+                    f"aerodynamics.along_cable z_over_L = {_short(z)} must increase strictly")
             if z[0] != 0.0 or z[-1] != 1.0:
                 raise ValueError(
-                    f"aerodynamics.along_cable z_over_L = {z} must run from 0 to 1 "
+                    f"aerodynamics.along_cable z_over_L = {_short(z)} must run from 0 to 1 "
                     "(the table is interpolated, never extrapolated)")
             has_w = [r.width is not None for r in rows]
             if any(has_w) and not all(has_w):
@@ -176,12 +318,18 @@ class AeroParams(_Model):
         return self
 
 
+#: Highest reference wind speed searched or tabulated [m/s].
+MAX_WIND_SPEED = 1000.0
+
+
 class WindSpeedRange(_Model):
     """Reference wind speeds U(z_e) [m/s]: start, stop (inclusive) and step."""
 
-    start: NonNegativeReal
-    stop: PositiveReal
-    step: PositiveReal
+    start: float = _range(0.0, MAX_WIND_SPEED, unit="m/s", description="First wind speed")
+    stop: float = _range(0.0, MAX_WIND_SPEED, gt=True, unit="m/s",
+                         description="Last wind speed, the end of the critical-speed search")
+    step: float = _range(0.0, MAX_WIND_SPEED, gt=True, unit="m/s",
+                         description=f"Step; at most {MAX_WIND_SPEEDS} points in the grid")
 
     @model_validator(mode="after")
     def _non_empty(self):
@@ -190,26 +338,34 @@ class WindSpeedRange(_Model):
                 f"analysis.wind_speed: stop = {self.stop} must exceed start = {self.start} "
                 "(the range would be empty)")
         n = (self.stop - self.start) / self.step
+        if n + 1 > MAX_WIND_SPEEDS + 1e-6:
+            raise ValueError(
+                f"analysis.wind_speed.step = {self.step} gives {n + 1:.4g} wind speeds from {self.start} to "
+                f"{self.stop} m/s; at most {MAX_WIND_SPEEDS} are allowed (a step >= "
+                f"{_g((self.stop - self.start) / (MAX_WIND_SPEEDS - 1))} m/s)")
         if abs(n - round(n)) > 1e-9 * max(1.0, n):
             raise ValueError(
                 f"analysis.wind_speed.step = {self.step} must divide stop - start = "
                 f"{self.stop - self.start} into whole steps")
         return self
 
+    @property
+    def size(self) -> int:
+        """Points of the grid."""
+        return int(round((self.stop - self.start) / self.step)) + 1
+
     def values(self) -> np.ndarray:
         """The grid of reference wind speeds [m/s], stop included."""
-        n = int(round((self.stop - self.start) / self.step))
-        return self.start + self.step * np.arange(n + 1)
+        return self.start + self.step * np.arange(self.size)
 
 
 class AnalysisParams(_Model):
-    n_modes: Annotated[int, Field(strict=True, ge=1, le=400)] = Field(
-        description="Modes retained per plane")
+    n_modes: int = _range(1, 400, integer=True, description="Modes retained per plane")
     modal_method: Literal["asymptotic", "exact"] = "asymptotic"
     cases: tuple[Literal[CASES], ...] = Field(default=("1.i", "1.ii", "1.i.r", "1.ii.r"))
     wind_speed: WindSpeedRange
-    reduced_velocity_threshold: PositiveReal = Field(
-        20.0, description="Below this U/(f b) at onset the quasi-steady result is flagged")
+    reduced_velocity_threshold: float = _range(
+        0.0, 1e6, gt=True, default=20.0, description="Below this U/(f b) at onset the quasi-steady result is flagged")
 
     @field_validator("cases", mode="before")
     @classmethod
@@ -219,9 +375,19 @@ class AnalysisParams(_Model):
         if isinstance(v, tuple):
             if len(v) == 0:
                 raise ValueError("analysis.cases is empty; give at least one of " + ", ".join(CASES))
-            if len(set(v)) != len(v):
-                raise ValueError(f"analysis.cases = {list(v)} names a case twice")
+            if all(isinstance(c, str) for c in v) and len(set(v)) != len(v):
+                raise ValueError(f"analysis.cases = {_short(list(v))} names a case twice")
         return v
+
+    @model_validator(mode="after")
+    def _grid_size(self):
+        n = self.wind_speed.size * len(self.cases) * 2 * self.n_modes
+        if n > MAX_EIGENVALUE_GRID:
+            raise ValueError(
+                f"analysis: {self.wind_speed.size} wind speeds x {len(self.cases)} cases x {2 * self.n_modes} modes "
+                f"(2 n_modes) = {n:.3g} eigenvalues; at most {MAX_EIGENVALUE_GRID:.0e} are allowed "
+                "(a larger analysis.wind_speed.step, fewer cases or modes)")
+        return self
 
 
 class Params(_Model):
@@ -260,32 +426,244 @@ class Params(_Model):
 
 
 # ----------------------------------------------------------------------------------------
-# YAML reading: PyYAML (YAML 1.1) reads 3.69e6 as a string; YAML 1.2 reads it as a float.
+# YAML reading, YAML 1.2 core schema (PyYAML alone is YAML 1.1: it reads 3.69e6 as a string,
+# 1:30 as 90, 010 as 8, 215_11 as 21511 and yes/no/on/off as booleans).
+_STR = "tag:yaml.org,2002:str"
+_INT = "tag:yaml.org,2002:int"
+_FLOAT = "tag:yaml.org,2002:float"
+_BOOL = "tag:yaml.org,2002:bool"
+_NULL = "tag:yaml.org,2002:null"
+_MAP = "tag:yaml.org,2002:map"
+_SEQ = "tag:yaml.org,2002:seq"
+#: Plain scalars that look like numbers but are not YAML 1.2 decimals (text, flagged in messages).
+_NOT_DECIMAL = "tag:gallopkit,2024:not-decimal"
+
+_INT_RE = re.compile(r"[-+]?(?:0|[1-9][0-9]*)\Z")
 _FLOAT_RE = re.compile(
-    r"""^(?:[-+]?(?:[0-9][0-9_]*)\.[0-9_]*(?:[eE][-+]?[0-9]+)?
-    |[-+]?(?:[0-9][0-9_]*)(?:[eE][-+]?[0-9]+)
-    |\.[0-9_]+(?:[eE][-+]?[0-9]+)?
+    r"""(?:[-+]?(?:\.[0-9]+|[0-9]+(?:\.[0-9]*)?)(?:[eE][-+]?[0-9]+)?
     |[-+]?\.(?:inf|Inf|INF)
-    |\.(?:nan|NaN|NAN))$""",
+    |\.(?:nan|NaN|NAN))\Z""",
     re.X,
 )
+_NOT_DECIMAL_RE = re.compile(
+    r"""[-+]?(?:0[0-9]+                                  # leading zero: octal in YAML 1.1
+    |0[oOxXbB][0-9a-fA-F_]*                                # 0o17, 0x1F, 0b101
+    |[0-9][0-9_]*_[0-9_]*(?:\.[0-9_]*)?(?:[eE][-+]?[0-9]+)?  # digit separators 215_11
+    |[0-9_]*\.[0-9_]*_[0-9_]*(?:[eE][-+]?[0-9]+)?
+    |[0-9][0-9_]*(?::[0-5]?[0-9])+(?:\.[0-9_]*)?)\Z         # base 60: 1:30
+    """,
+    re.X,
+)
+_BOOL_RE = re.compile(r"(?:true|True|TRUE|false|False|FALSE)\Z")
+_NULL_RE = re.compile(r"(?:~|null|Null|NULL|)\Z")
+_NOT_DECIMAL_HINT = "is text in YAML 1.2: no leading zeros, 0x/0o/0b, '_' separators or base-60 1:30 numbers"
 
 
 class _Loader(yaml.SafeLoader):
-    pass
+    """SafeLoader with the YAML 1.2 core schema's implicit resolvers only (no 1.1 forms)."""
+
+    yaml_implicit_resolvers: dict = {}
 
 
-_Loader.add_implicit_resolver("tag:yaml.org,2002:float", _FLOAT_RE, list("-+0123456789."))
+_DIGITS = list("-+0123456789")
+_Loader.add_implicit_resolver(_NOT_DECIMAL, _NOT_DECIMAL_RE, _DIGITS)  # first: before int and float
+_Loader.add_implicit_resolver(_BOOL, _BOOL_RE, list("tTfF"))
+_Loader.add_implicit_resolver(_INT, _INT_RE, _DIGITS)
+_Loader.add_implicit_resolver(_FLOAT, _FLOAT_RE, [*_DIGITS, "."])
+_Loader.add_implicit_resolver(_NULL, _NULL_RE, ["~", "n", "N", ""])
+_Loader.add_constructor(_NOT_DECIMAL, yaml.SafeLoader.construct_yaml_str)
+
+
+class _InputError(Exception):
+    """A problem in a YAML document: (path of keys, message)."""
+
+    def __init__(self, path: tuple, message: str):
+        super().__init__(message)
+        self.path, self.message = path, message
+
+
+def _dotted(path: tuple) -> str:
+    return _clip(".".join(str(p) for p in path), 70)
+
+
+def _input_text(exc: _InputError, prefix: tuple = ()) -> str:
+    """'key.sub = value ...' or 'key.sub: problem' or 'problem' (no key)."""
+    where = _dotted((*prefix, *exc.path))
+    if not where:
+        return exc.message
+    return f"{where} {exc.message}" if exc.message.startswith("=") else f"{where}: {exc.message}"
+
+
+def _tag(tag: str) -> str:
+    return _clip(tag.replace("tag:yaml.org,2002:", "!!"), 40)
+
+
+def _scalar(tag: str, value: str, path: tuple, explicit: bool) -> Any:
+    """The Python value of a scalar of resolved `tag` (strict YAML 1.2 forms)."""
+    if tag in (_STR, _NOT_DECIMAL):
+        return value
+    if tag == _NULL and _NULL_RE.match(value):
+        return None
+    if tag == _BOOL and _BOOL_RE.match(value):
+        return value.lower() == "true"
+    if tag == _INT and _INT_RE.match(value):
+        if len(value) > 400:
+            raise _InputError(path, f"= {_clip(value)}: an integer of {len(value)} digits is beyond any allowed value")
+        return int(value)
+    if tag == _FLOAT and _FLOAT_RE.match(value):
+        low = value.lower()
+        if low.endswith(".inf"):
+            return -math.inf if low.startswith("-") else math.inf
+        if low == ".nan":
+            return math.nan
+        x = float(value)
+        if math.isinf(x):
+            raise _InputError(path, f"= {_clip(value)} is beyond the range of a float (about 1.8e308)")
+        return x
+    if explicit and tag in (_NULL, _BOOL, _INT, _FLOAT):
+        kind = tag.rsplit(":", 1)[-1]
+        raise _InputError(path, f"= {_short(value)} is not a YAML 1.2 {kind} (explicit tag !!{kind})")
+    raise _InputError(path, f"= {_short(value)}: the tag {_tag(tag)} is not supported "
+                            "(only the YAML 1.2 core tags: str, int, float, bool, null, map, seq)")
+
+
+def _parse_yaml(text: str, *, mark: str = "line") -> Any:
+    """The Python value of a YAML 1.2 document, built from the parser's events (no recursion).
+
+    Raises _InputError (with the key path) for duplicate keys, too deep nesting, too many
+    values after alias expansion, unsupported tags; yaml.YAMLError for syntax errors.
+    """
+    def at(m) -> str:
+        return f"line {m.line + 1}" if mark == "line" else f"column {m.column + 1}"
+
+    loader = _Loader(text)
+    try:
+        stack: list[dict] = []  # frames: obj, path, key (pending), seen (key -> mark)
+        anchors: dict[str, tuple[Any, int]] = {}
+        count = 0
+        root: Any = None
+        documents = 0
+
+        def child_path() -> tuple:
+            if not stack:
+                return ()
+            f = stack[-1]
+            return (*f["path"], f["key"] if isinstance(f["obj"], dict) else len(f["obj"]))
+
+        def expecting_key() -> bool:
+            return bool(stack) and isinstance(stack[-1]["obj"], dict) and stack[-1]["key"] is None
+
+        def put(value: Any) -> None:
+            nonlocal root
+            if not stack:
+                root = value
+                return
+            f = stack[-1]
+            if isinstance(f["obj"], list):
+                f["obj"].append(value)
+            else:
+                f["obj"][f["key"]] = value
+                f["key"] = None
+
+        def budget(n: int, path: tuple, m) -> None:
+            nonlocal count
+            count += n
+            if count > MAX_YAML_VALUES:
+                raise _InputError(path, f"at {at(m)}: the document holds more than {MAX_YAML_VALUES} values "
+                                        "(aliases counted as expanded); a parameter file needs far fewer")
+
+        while True:
+            ev = loader.get_event()
+            if isinstance(ev, yaml.StreamEndEvent):
+                break
+            if isinstance(ev, yaml.DocumentStartEvent):
+                documents += 1
+                if documents > 1:
+                    raise _InputError((), f"at {at(ev.start_mark)}: a second YAML document (---); "
+                                          "a parameter file holds one mapping")
+                continue
+            if isinstance(ev, (yaml.StreamStartEvent, yaml.DocumentEndEvent)):
+                continue
+            if isinstance(ev, (yaml.MappingEndEvent, yaml.SequenceEndEvent)):
+                f = stack.pop()
+                if f["anchor"] is not None:
+                    anchors[f["anchor"]] = (f["obj"], count - f["count"])
+                put(f["obj"])
+                continue
+            if expecting_key():
+                f = stack[-1]
+                if not isinstance(ev, yaml.ScalarEvent):
+                    raise _InputError(f["path"], f"at {at(ev.start_mark)}: a mapping key must be a plain name, "
+                                                 "not a list, mapping or alias")
+                key = ev.value
+                if key == "<<" and ev.implicit[0]:
+                    raise _InputError(f["path"], f"at {at(ev.start_mark)}: merge keys (<<) are YAML 1.1 and "
+                                                 "not supported; write the keys out")
+                if key in f["seen"]:
+                    first, again = f["seen"][key], ev.start_mark
+                    where = (f"at {at(first)} and again at {at(again)}" if mark != "line" or first.line != again.line
+                             else f"at line {first.line + 1}, columns {first.column + 1} and {again.column + 1}")
+                    raise _InputError((*f["path"], key), f"duplicate key {_clip(key, 30)!r}, {where}; give each key once")
+                f["seen"][key] = ev.start_mark
+                budget(1, (*f["path"], key), ev.start_mark)
+                f["key"] = key
+                continue
+            path = child_path()
+            if isinstance(ev, yaml.AliasEvent):
+                if ev.anchor not in anchors:
+                    raise _InputError(path, f"at {at(ev.start_mark)}: alias *{_clip(ev.anchor)} is not defined "
+                                            "before it is used (or is used inside its own anchor)")
+                obj, n = anchors[ev.anchor]
+                budget(n, path, ev.start_mark)
+                put(copy.deepcopy(obj))  # independent copies: an override of one never changes another
+                continue
+            if isinstance(ev, yaml.ScalarEvent):
+                budget(1, path, ev.start_mark)
+                explicit = ev.tag not in (None, "!")
+                tag = ev.tag if explicit else loader.resolve(yaml.ScalarNode, ev.value, ev.implicit)
+                value = _scalar(tag, ev.value, path, explicit)
+                if ev.anchor is not None:
+                    anchors[ev.anchor] = (value, 1)
+                put(value)
+                continue
+            # a mapping or a list starts
+            is_map = isinstance(ev, yaml.MappingStartEvent)
+            if ev.tag not in (None, "!", _MAP if is_map else _SEQ):
+                raise _InputError(path, f"at {at(ev.start_mark)}: the tag {_tag(ev.tag)} is not supported "
+                                        "(only the YAML 1.2 core tags: str, int, float, bool, null, map, seq)")
+            if len(stack) >= MAX_NESTING:
+                raise _InputError(path, f"at {at(ev.start_mark)}: nested deeper than {MAX_NESTING} levels")
+            budget(1, path, ev.start_mark)
+            stack.append({"obj": {} if is_map else [], "path": path, "key": None, "seen": {},
+                          "anchor": ev.anchor, "count": count})
+        return root
+    finally:
+        loader.dispose()
+
+
+def _yaml_error_text(exc: yaml.YAMLError, mark: str = "line") -> str:
+    if isinstance(exc, yaml.reader.ReaderError):
+        return (f"not YAML text: character #x{exc.character:04x} at position {exc.position} is not allowed"
+                + (" (a binary file?)" if mark == "line" else ""))
+    m = getattr(exc, "problem_mark", None)
+    where = "" if m is None else (f" at line {m.line + 1}, column {m.column + 1}" if mark == "line"
+                                  else f" at column {m.column + 1}")
+    problem = getattr(exc, "problem", None) or str(exc)
+    return f"not valid YAML{where}: {_clip(problem, 120)}"
 
 
 def _yaml_load(text: str) -> Any:
-    return yaml.load(text, Loader=_Loader)  # noqa: S506 - a SafeLoader subclass
+    """A YAML 1.2 document's value; ParameterError for anything invalid."""
+    try:
+        return _parse_yaml(text)
+    except _InputError as exc:
+        raise ParameterError(_input_text(exc)) from None
+    except yaml.YAMLError as exc:
+        raise ParameterError(_yaml_error_text(exc)) from None
 
 
-def _describe_allowed(model: type[BaseModel]) -> str:
-    return ", ".join(model.model_fields)
-
-
+# ----------------------------------------------------------------------------------------
+# Validation messages
 def _model_at(loc: tuple) -> type[BaseModel] | None:
     """The pydantic model class that holds the location `loc` (for unknown-key messages)."""
     model: Any = Params
@@ -308,27 +686,105 @@ def _model_at(loc: tuple) -> type[BaseModel] | None:
     return model
 
 
+def allowed(key: str) -> str | None:
+    """What is allowed for the dotted `key` (e.g. ``'cable.length'``), or None if unknown."""
+    loc = tuple(int(p) if p.isdigit() else p for p in key.split("."))
+    model = _model_at(loc)
+    field = model.model_fields.get(loc[-1]) if model is not None else None
+    return None if field is None else _allowed_text(field, str(loc[-1]))
+
+
+def _suggest(word: Any, choices: Iterable[str]) -> str | None:
+    if not isinstance(word, str):
+        return None
+    m = difflib.get_close_matches(word, list(choices), n=1, cutoff=0.6)
+    if not m:
+        m = [c for c in choices if c.lower() == word.lower().strip()]
+    return m[0] if m else None
+
+
+def _clean_loc(loc: tuple) -> tuple:
+    return tuple(p for p in loc if not (isinstance(p, str) and ("[" in p or p in {"literal", "float", "int", "str"})))
+
+
+def _rank(err: dict) -> int:
+    if err["type"] == "extra_forbidden":
+        model = _model_at(_clean_loc(err["loc"]))
+        return 0 if model is not None and _suggest(_clean_loc(err["loc"])[-1], model.model_fields) else 1
+    return 2
+
+
+_KIND_TEXT = {
+    "float_type": "must be a number",
+    "float_parsing": "must be a number",
+    "int_type": "must be an integer",
+    "int_from_float": "must be an integer",
+    "int_parsing": "must be an integer",
+    "finite_number": "must be a finite number, not NaN or infinity",
+    "string_type": "must be text",
+    "model_type": "must be a mapping of keys",
+    "model_attributes_type": "must be a mapping of keys",
+    "dict_type": "must be a mapping of keys",
+    "tuple_type": "must be a list",
+    "list_type": "must be a list",
+}
+
+
 def _format_error(exc: ValidationError) -> str:
-    err = exc.errors(include_url=False)[0]
-    loc = tuple(p for p in err["loc"] if not (isinstance(p, str) and ("[" in p or p in {"literal", "float", "str"})))
-    key = ".".join(str(p) for p in loc) or "<top level>"
+    errors = exc.errors(include_url=False)
+    err = min(errors, key=_rank)  # an unknown key (a typo) before the required key it misses
+    loc = _clean_loc(err["loc"])
+    key = _dotted(loc) or "<top level>"
     kind = err["type"]
     value = err.get("input")
+    model = _model_at(loc) if loc else None
+    field = model.model_fields.get(loc[-1]) if model is not None and isinstance(loc[-1], str) else None
     if kind == "missing":
         return f"{key}: required key is missing"
     if kind == "extra_forbidden":
-        model = _model_at(loc)
-        allowed = f" (allowed keys: {_describe_allowed(model)})" if model else ""
-        return f"{key}: unknown key{allowed}"
+        name = loc[-1] if loc else ""
+        fields = list(model.model_fields) if model else []
+        guess = _suggest(name, fields)
+        hint = f", did you mean {guess!r}?" if guess else ""
+        allowed_keys = f" (allowed keys: {', '.join(fields)})" if fields else ""
+        return f"{key}: unknown key {_clip(name, 30)!r}{hint}{allowed_keys}"
     if kind == "value_error":
         msg = str(err.get("ctx", {}).get("error", err["msg"]))
         if key == "<top level>" or msg.startswith(key.split(".")[0]):
             return msg  # a model-level check that names its keys itself
-        return f"{key} = {value!r}: {msg}"
-    msg = err["msg"]
-    if kind == "finite_number":
-        msg = "must be a finite number, not NaN or infinity"
-    return f"{key} = {value!r}: {msg}"
+        return f"{key} = {_short(value)}: {msg}"
+    msg = _KIND_TEXT.get(kind, err["msg"])
+    if kind in ("model_type", "model_attributes_type", "dict_type") and field is not None:
+        sub = _model_at((*loc, "x"))
+        if sub is not None:
+            msg += f" ({', '.join(sub.model_fields)})"
+    if kind == "literal_error" and isinstance(value, str):
+        choices = re.findall(r"'([^']*)'", str(err.get("ctx", {}).get("expected", "")))
+        guess = _suggest(value, choices)
+        if guess and guess != value:
+            msg += f"; did you mean {guess!r}?"
+    if field is not None and kind not in ("missing", "literal_error"):
+        text = _allowed_text(field, str(loc[-1]))
+        if text:
+            msg = ("allowed is " + text) if kind.startswith(("greater", "less")) else f"{msg}; allowed is {text}"
+    if isinstance(value, str) and _NOT_DECIMAL_RE.match(value.strip()):
+        msg += f" ({_clip(value, 20)!r} {_NOT_DECIMAL_HINT})"
+    elif isinstance(value, str) and value.strip().lower() in {"yes", "no", "on", "off", "y", "n"}:
+        msg += " (YAML 1.2: only true and false are booleans)"
+    elif isinstance(value, int) and not isinstance(value, bool) and kind == "float_type" and abs(value) > 1e308:
+        msg += " (beyond the range of a float)"
+    return f"{key} = {_short(value)}: {msg}"
+
+
+def check_sweep_points(counts: Mapping[str, int]) -> None:
+    """ParameterError if a sweep grid with these counts of values per key (the last one
+    the newest) has more than :data:`MAX_SWEEP_POINTS` points."""
+    n = math.prod(int(c) for c in counts.values())
+    if n > MAX_SWEEP_POINTS:
+        key, count = list(counts.items())[-1]
+        grid = " x ".join(str(c) for c in counts.values())
+        raise ParameterError(f"vary {_clip(key)}: COUNT = {count} makes a grid of {grid} = {n:.3g} points; "
+                             f"at most {MAX_SWEEP_POINTS} are allowed")
 
 
 def parse_params(data: Mapping[str, Any]) -> Params:
@@ -338,49 +794,102 @@ def parse_params(data: Mapping[str, Any]) -> Params:
     try:
         return Params.model_validate(dict(data))
     except ValidationError as exc:
-        raise ParameterError(_format_error(exc)) from None
+        err = ParameterError(_format_error(exc))
+        err.key = ".".join(str(p) for p in _clean_loc(min(exc.errors(include_url=False), key=_rank)["loc"]))
+        raise err from None
+    except RecursionError:
+        raise ParameterError(f"parameters nest too deeply (at most {MAX_NESTING} levels)") from None
+
+
+# ----------------------------------------------------------------------------------------
+# Overrides
+_OVERRIDES_ALLOWED = ("a mapping {'dampers.0.position': 0.05} of dotted keys to values or a list of "
+                      "'KEY=VALUE' strings ['dampers.0.position=0.05']")
 
 
 def _parse_override(item: str) -> tuple[str, Any]:
     if "=" not in item:
-        raise ParameterError(f"override {item!r}: expected KEY=VALUE, e.g. dampers.0.position=0.05")
+        raise ParameterError(f"override {_short(item)}: expected KEY=VALUE, e.g. dampers.0.position=0.05")
     key, _, text = item.partition("=")
     key = key.strip()
     if not key:
-        raise ParameterError(f"override {item!r}: the key is empty")
+        raise ParameterError(f"override {_short(item)}: the key is empty")
     try:
-        value = _yaml_load(text) if text.strip() else ""
+        value = _parse_yaml(text, mark="column") if text.strip() else ""
+    except _InputError as exc:
+        raise ParameterError(f"override {_input_text(exc, (key,))}") from None
     except yaml.YAMLError as exc:
-        raise ParameterError(f"override {key}={text!r}: not a YAML value ({exc.problem})") from None
+        raise ParameterError(f"override {_clip(key)}={_short(text)}: {_yaml_error_text(exc, 'column')}") from None
     return key, value
+
+
+def _override_items(overrides: Any) -> list[tuple[str, Any]]:
+    """(dotted key, value) pairs of `overrides`; ParameterError for anything else."""
+    if overrides is None:
+        return []
+    if isinstance(overrides, Mapping):
+        items = []
+        for i, (k, v) in enumerate(overrides.items()):
+            if i >= MAX_OVERRIDES:
+                raise ParameterError(f"overrides: more than {MAX_OVERRIDES} are not allowed")
+            if not isinstance(k, str):
+                raise ParameterError(f"overrides key {_short(k)} ({type(k).__name__}): allowed is "
+                                     + _OVERRIDES_ALLOWED)
+            if not k.strip():
+                raise ParameterError(f"overrides key {_short(k)}: the key is empty")
+            items.append((k.strip(), v))
+        return items
+    if isinstance(overrides, (str, bytes, bytearray)):
+        raise ParameterError(f"overrides = {_short(overrides)} (a single {type(overrides).__name__}): allowed is "
+                             + _OVERRIDES_ALLOWED)
+    try:
+        it = iter(overrides)
+    except TypeError:
+        raise ParameterError(f"overrides = {_short(overrides)} ({type(overrides).__name__}): allowed is "
+                             + _OVERRIDES_ALLOWED) from None
+    items = []
+    for i, item in enumerate(it):
+        if i >= MAX_OVERRIDES:
+            raise ParameterError(f"overrides: more than {MAX_OVERRIDES} are not allowed")
+        if not isinstance(item, str):
+            raise ParameterError(f"overrides[{i}] = {_short(item)} ({type(item).__name__}): allowed is "
+                                 + _OVERRIDES_ALLOWED)
+        items.append(_parse_override(item))
+    return items
 
 
 def apply_overrides(data: dict, overrides: Mapping[str, Any] | Iterable[str] | None) -> dict:
     """Return a copy of `data` with dotted-key overrides applied.
 
     `overrides` is a mapping ``{"dampers.0.position": 0.05}`` or an iterable of
-    ``"KEY=VALUE"`` strings (VALUE read as YAML). List items are addressed by index.
+    ``"KEY=VALUE"`` strings (VALUE read as YAML 1.2). List items are addressed by index.
     """
-    import copy
+    return _apply_items(data, _override_items(overrides))
 
-    data = copy.deepcopy(data)
-    if overrides is None:
-        return data
-    items = overrides.items() if isinstance(overrides, Mapping) else map(_parse_override, overrides)
+
+def _apply_items(data: dict, items: list[tuple[str, Any]]) -> dict:
+    try:
+        data = copy.deepcopy(data)
+    except RecursionError:
+        raise ParameterError(f"parameters nest too deeply (at most {MAX_NESTING} levels)") from None
     for key, value in items:
         parts = key.split(".")
         node: Any = data
         for i, part in enumerate(parts):
             last = i == len(parts) - 1
-            where = ".".join(parts[: i + 1])
+            where = _clip(".".join(parts[: i + 1]))
+            if not part.strip():
+                raise ParameterError(f"override {_clip(key)}: an empty key part in {where!r}")
             if isinstance(node, list):
-                if not re.fullmatch(r"\d+", part):
-                    raise ParameterError(f"override {key}: {where} must be a list index (0 to {len(node) - 1})")
+                if not re.fullmatch(r"[0-9]+", part):
+                    raise ParameterError(
+                        f"override {_clip(key)}: {where} must be a list index "
+                        + (f"(0 to {len(node) - 1})" if node else "but the list is empty"))
                 idx = int(part)
                 if idx >= len(node):
                     raise ParameterError(
-                        f"override {key}: index {idx} is out of range; {'.'.join(parts[:i]) or 'list'} "
-                        f"has {len(node)} item(s)")
+                        f"override {_clip(key)}: index {_clip(part, 20)} is out of range; "
+                        f"{_clip('.'.join(parts[:i])) or 'list'} has {len(node)} item(s)")
                 if last:
                     node[idx] = value
                 else:
@@ -393,8 +902,40 @@ def apply_overrides(data: dict, overrides: Mapping[str, Any] | Iterable[str] | N
                         node[part] = {}
                     node = node[part]
             else:
-                raise ParameterError(f"override {key}: {'.'.join(parts[:i])} is a value, not a mapping or list")
+                raise ParameterError(
+                    f"override {_clip(key)}: {_clip('.'.join(parts[:i]))} is a value, not a mapping or list")
     return data
+
+
+# ----------------------------------------------------------------------------------------
+# Files
+def _read_text(path: Path) -> str:
+    name = _file_name(path)
+    try:
+        with open(path, "rb") as f:
+            raw = f.read(MAX_FILE_BYTES + 1)
+    except FileNotFoundError:
+        raise ParameterError(f"parameter file {name} does not exist") from None
+    except IsADirectoryError:
+        raise ParameterError(f"parameter file {name} is a directory, not a YAML file") from None
+    except PermissionError:
+        raise ParameterError(f"parameter file {name} cannot be read: permission denied") from None
+    except OSError as exc:
+        raise ParameterError(f"parameter file {name} cannot be read: {exc.strerror or exc}") from None
+    except ValueError as exc:  # e.g. an embedded NUL in the name
+        raise ParameterError(f"parameter file {name} is not a valid file name ({exc})") from None
+    if len(raw) > MAX_FILE_BYTES:
+        raise ParameterError(f"parameter file {name} is larger than {MAX_FILE_BYTES} bytes, the limit for a "
+                             "parameter file (the paper's is 2 kB)")
+    try:
+        text = raw.decode("utf-8")
+    except UnicodeDecodeError as exc:
+        raise ParameterError(f"parameter file {name} is not UTF-8 text (byte 0x{raw[exc.start]:02x} at offset "
+                             f"{exc.start}); a parameter file is YAML text, see params/paper.yaml") from None
+    return text[1:] if text.startswith("\ufeff") else text
+
+
+_TOP_KEYS = ", ".join(Params.model_fields)
 
 
 def load_params(path: str | Path, overrides: Mapping[str, Any] | Iterable[str] | None = None) -> Params:
@@ -403,37 +944,70 @@ def load_params(path: str | Path, overrides: Mapping[str, Any] | Iterable[str] |
     Parameters
     ----------
     path : str or Path
-        The YAML file (see ``params/paper.yaml``).
+        The YAML file (see ``params/paper.yaml``), read as YAML 1.2 (module docstring).
     overrides : mapping or iterable of str, optional
         Dotted-key overrides, ``{"dampers.0.position": 0.05}`` or ``["dampers.0.position=0.05"]``.
 
     Raises
     ------
     ParameterError
-        For a missing file, unreadable YAML or any invalid value; the message names
-        the key, the value and what is allowed.
+        For a missing, unreadable, oversized or non-text file, unreadable YAML or any invalid
+        value; the one-line message names the file or the key, the value and what is allowed.
     """
+    if not isinstance(path, (str, os.PathLike)):
+        raise ParameterError(f"parameter file = {_short(path)}: must be a file name (str or Path), "
+                             f"not {type(path).__name__}")
     path = Path(path)
+    name = _file_name(path)
+    text = _read_text(path)
     try:
-        text = path.read_text()
-    except FileNotFoundError:
-        raise ParameterError(f"parameter file {str(path)!r} does not exist") from None
-    except OSError as exc:
-        raise ParameterError(f"parameter file {str(path)!r} cannot be read: {exc.strerror}") from None
-    try:
-        data = _yaml_load(text)
+        data = _parse_yaml(text)
+    except _InputError as exc:
+        raise ParameterError(f"parameter file {name}: {_input_text(exc)}") from None
     except yaml.YAMLError as exc:
-        raise ParameterError(f"parameter file {str(path)!r} is not valid YAML: {exc}") from None
+        raise ParameterError(f"parameter file {name} is {_yaml_error_text(exc)}") from None
+    if data is None:
+        raise ParameterError(f"parameter file {name} is empty; it must hold a mapping of the keys {_TOP_KEYS} "
+                             "(see params/paper.yaml)")
     if not isinstance(data, dict):
-        raise ParameterError(f"parameter file {str(path)!r} must hold a mapping of keys, not {type(data).__name__}")
-    return parse_params(apply_overrides(data, overrides))
+        raise ParameterError(f"parameter file {name} must hold a mapping of the keys {_TOP_KEYS}, "
+                             f"not a {'list' if isinstance(data, list) else 'single value'} ({_short(data, 40)})")
+    items = _override_items(overrides)
+    try:
+        return parse_params(_apply_items(data, items))
+    except ParameterError as exc:
+        # name the file unless the offending key is one that an override set
+        key = getattr(exc, "key", None)
+        if key is None or any(key == k or key.startswith(k + ".") or k.startswith(key + ".") for k, _ in items):
+            raise
+        raise ParameterError(f"parameter file {name}: {exc}") from None
 
 
-def with_overrides(params: Params, overrides: Mapping[str, Any] | Iterable[str]) -> Params:
+def with_overrides(params: Params, overrides: Mapping[str, Any] | Iterable[str] | None) -> Params:
     """`params` with dotted-key overrides (as :func:`load_params` takes them), validated."""
     return parse_params(apply_overrides(params.model_dump(mode="json"), overrides))
 
 
+class _Dumper(yaml.SafeDumper):
+    """Quotes every string that a YAML 1.1 or a YAML 1.2 reader would take as something else."""
+
+    def resolve(self, kind, value, implicit):
+        tag = super().resolve(kind, value, implicit)
+        if kind is yaml.ScalarNode and implicit[0] and tag == _STR:
+            tag12 = _RESOLVER_12.resolve(kind, value, implicit)
+            if tag12 != _STR:
+                return tag12
+        return tag
+
+    def ignore_aliases(self, data):
+        return True
+
+
+_RESOLVER_12 = yaml.resolver.BaseResolver()
+_RESOLVER_12.yaml_implicit_resolvers = _Loader.yaml_implicit_resolvers
+
+
 def params_to_yaml(params: Params) -> str:
-    """The parameters as YAML text (recorded in every artefact)."""
-    return yaml.safe_dump(params.model_dump(mode="json"), sort_keys=False)
+    """The parameters as YAML text (recorded in every artefact); read back as the same values
+    by this module (YAML 1.2) and by YAML 1.1 readers."""
+    return yaml.dump(params.model_dump(mode="json"), Dumper=_Dumper, sort_keys=False)
