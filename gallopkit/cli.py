@@ -1,4 +1,4 @@
-"""Command line: ``gallopkit modes | critical | eigenvalues | run``.
+"""Command line: ``gallopkit modes | critical | eigenvalues | sweep | run``.
 
 Bad input exits with status 2 and one line on stderr naming the parameter, its value and
 what is allowed; no traceback.
@@ -8,16 +8,31 @@ from __future__ import annotations
 import argparse
 import json
 import math
+import re
 import sys
 
-from .params import ParameterError, load_params
+from .params import MAX_FE_ELEMENTS, ParameterError, load_params, one_line
 
 __all__ = ["main"]
 
+#: Most local workers of a sweep (``--workers``).
+MAX_WORKERS = 256
+
 
 class _Parser(argparse.ArgumentParser):
-    def error(self, message):  # exit status 2, one line, no usage dump
-        self.exit(2, f"gallopkit: error: {message}\n")
+    def error(self, message):  # exit status 2, one line (values shortened), no usage dump
+        message = re.sub(r"'([^']{60,})'", lambda m: repr(one_line(m.group(1), 60)), message)
+        self.exit(2, f"gallopkit: error: {one_line(message)}\n")
+
+
+def _cases(args):
+    """The --case values, each once."""
+    seen = set()
+    for c in args.case or ():
+        if c in seen:
+            raise ParameterError(f"--case {one_line(c, 40)!r} is given twice")
+        seen.add(c)
+    return args.case
 
 
 def _add_params(p):
@@ -65,6 +80,13 @@ def _cmd_modes(args):
 def _cmd_critical(args):
     from .system import critical_wind_speed, CASE_NAMES
 
+    if args.elements is not None:
+        if args.solver != "fe":
+            raise ParameterError(f"--elements = {args.elements}: applies to --solver fe only (the modal solver "
+                                 "has no mesh)")
+        if not 1 <= args.elements <= MAX_FE_ELEMENTS:
+            raise ParameterError(f"--elements = {args.elements}: allowed is 1 <= elements <= {MAX_FE_ELEMENTS}")
+    _cases(args)
     params = load_params(args.params, args.overrides)
     # the FE model is of the whole cable: its one case is 'full'
     cases = args.case or (["full"] if args.solver == "fe" else list(params.analysis.cases))
@@ -104,6 +126,7 @@ def _fe_note(r):
 def _cmd_eigenvalues(args):
     from .dataset import eigenvalues, save
 
+    _cases(args)
     params = load_params(args.params, args.overrides)
     ds = eigenvalues(params, cases=args.case or None)
     save(ds, args.output)
@@ -114,10 +137,14 @@ def _cmd_eigenvalues(args):
 def _cmd_sweep(args):
     from .sweep import parse_vary, sweep
 
+    if args.workers is not None:
+        if args.scheduler is not None:
+            raise ParameterError(f"--workers = {args.workers}: applies to the local cluster only; with --scheduler "
+                                 "the scheduler's workers are used")
+        if not 1 <= args.workers <= MAX_WORKERS:
+            raise ParameterError(f"--workers = {args.workers}: allowed is 1 <= workers <= {MAX_WORKERS}")
     params = load_params(args.params, args.overrides)
     vary = parse_vary(args.vary)
-    if args.workers is not None and args.workers < 1:
-        raise ParameterError(f"--workers = {args.workers}: must be >= 1")
     ds = sweep(params, vary, case=args.case, output=args.output, workers=args.workers, scheduler=args.scheduler,
                progress=not args.no_progress, resume=args.resume)
     crit = ds.critical_wind_speed
@@ -184,16 +211,33 @@ def build_parser():
     return p
 
 
-def main(argv=None) -> int:
-    parser = build_parser()
-    args = parser.parse_args(argv)
+def _quiet_stdout():
+    """Point stdout at /dev/null, so that the interpreter's final flush does not fail again."""
+    import os
+
     try:
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, sys.stdout.fileno())
+    except (OSError, ValueError, AttributeError):  # in-process stdout without a file descriptor
+        pass
+
+
+def main(argv=None) -> int:
+    """Run one subcommand. Bad input: one line on stderr, exit status 2 (argparse's too);
+    Ctrl-C: one line, exit status 130; never a traceback for either."""
+    try:
+        args = build_parser().parse_args(argv)
         return int(args.func(args) or 0)
-    except ParameterError as exc:
-        print(f"gallopkit: error: {exc}", file=sys.stderr)
-        return 2
-    except (ValueError, OSError) as exc:
-        print(f"gallopkit: error: {exc}", file=sys.stderr)
+    except SystemExit as exc:  # argparse: its one line is printed; the status is returned (2 for bad usage)
+        return exc.code if isinstance(exc.code, int) else (0 if exc.code is None else 2)
+    except KeyboardInterrupt:
+        print("gallopkit: interrupted", file=sys.stderr)
+        return 130
+    except BrokenPipeError:  # stdout closed early (gallopkit ... | head): not an error of the input
+        _quiet_stdout()
+        return 141
+    except (ValueError, OSError) as exc:  # ParameterError is a ValueError
+        print(f"gallopkit: error: {one_line(exc)}", file=sys.stderr)
         return 2
 
 
