@@ -56,8 +56,10 @@ __all__ = [
 ]
 
 
-class RootFindingError(RuntimeError):
-    """The exact roots could not be resolved (should not happen for valid inputs)."""
+class RootFindingError(ValueError):
+    """The exact modes cannot answer for these inputs: a root that cannot be resolved (a
+    branch point) or a basis too ill-conditioned for a truncated expansion. A ValueError, so
+    the command line reports it in one line (exit status 2) naming the damper's d/L and eta."""
 
 
 # ---------------------------------------------------------------------------------------
