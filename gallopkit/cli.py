@@ -35,6 +35,18 @@ def _cases(args):
     return args.case
 
 
+def _output(path: str) -> str:
+    """The -o FILE of eigenvalues and sweep, checked before any computation."""
+    import os
+
+    if not path.strip():
+        raise ParameterError("-o '': give a file name, e.g. -o results.nc")
+    if os.path.isdir(path) or path.endswith(("/", os.sep)):
+        raise ParameterError(f"-o {one_line(path, 80)!r} is a directory; give a file name in it, e.g. "
+                             f"{one_line(os.path.join(path, 'results.nc'), 100)}")
+    return path
+
+
 def _add_params(p):
     p.add_argument("params", metavar="PARAMS", help="study parameter file (YAML), e.g. params/paper.yaml")
     p.add_argument("--set", dest="overrides", action="append", default=[], metavar="KEY=VALUE",
@@ -127,6 +139,7 @@ def _cmd_eigenvalues(args):
     from .dataset import eigenvalues, save
 
     _cases(args)
+    _output(args.output)
     params = load_params(args.params, args.overrides)
     ds = eigenvalues(params, cases=args.case or None)
     save(ds, args.output)
@@ -143,6 +156,7 @@ def _cmd_sweep(args):
                                  "the scheduler's workers are used")
         if not 1 <= args.workers <= MAX_WORKERS:
             raise ParameterError(f"--workers = {args.workers}: allowed is 1 <= workers <= {MAX_WORKERS}")
+    _output(args.output)
     params = load_params(args.params, args.overrides)
     vary = parse_vary(args.vary)
     ds = sweep(params, vary, case=args.case, output=args.output, workers=args.workers, scheduler=args.scheduler,
