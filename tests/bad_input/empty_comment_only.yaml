@@ -1,0 +1,3 @@
+# only comments
+# expect: comment_only\.yaml' is empty
+

@@ -1,0 +1,30 @@
+# no analysis
+# expect: analysis: required key is missing
+name: paper-gjelstrup2012a
+description: The paper's application (its Figs. 2-5)
+cable:
+  length: 215.11                 # m
+  tension: 3.69e6                # N
+  mass_per_length: 98.6          # kg/m
+  width: 0.2                     # m, reference width b
+  inclination: 20.0              # deg from horizontal
+  anchorage_height: 10.0         # m above ground at z = 0 (inferred, see theory.md section 6)
+  structural_damping_ratio: 0.0  # inherent damping, every mode, both planes
+dampers:                         # none, or one per plane
+  - plane: y
+    position: 0.08               # d/L
+    coefficient: optimal         # N s/m, or 'optimal' (Krenk optimum for tuned_mode)
+    tuned_mode: 1
+wind:
+  profile: log                   # log | power | uniform
+  roughness_length: 0.3          # m, log profile
+  exponent: null                 # power profile
+  reference_height: 10.0         # m
+  air_density: 1.25              # kg/m3 (inferred)
+  angle: 0.0                     # deg, wind direction from the x axis
+aerodynamics:
+  source: Gjelstrup et al. (2012), ice-accreted cable
+  drag: 0.95
+  lift: 0.23
+  drag_slope: 1.77               # per rad
+  lift_slope: -2.43              # per rad

@@ -1,0 +1,448 @@
+"""Bad input: one bounded line naming the key (or file), exit status 2, never a traceback.
+
+The corpus: every file in tests/bad_input/ (its second line, ``# expect: REGEX``, is what the
+message must contain), the command lines of BAD_ARGS and the files made in tmp_path below.
+Each goes through the real entry point, :func:`gallopkit.cli.main`, in-process; a few run
+``gallopkit`` as a subprocess. The Python API raises ParameterError for each class.
+"""
+import os
+import re
+import signal
+import subprocess
+import sys
+import textwrap
+from pathlib import Path
+
+import pytest
+
+import gallopkit
+from gallopkit.cli import main
+from gallopkit.params import (
+    MAX_FE_ELEMENTS,
+    MAX_SWEEP_POINTS,
+    MAX_WIND_SPEEDS,
+    MAX_YAML_VALUES,
+    ParameterError,
+    Params,
+    apply_overrides,
+    check_sweep_points,
+    load_params,
+    params_to_yaml,
+    parse_params,
+    with_overrides,
+    _yaml_load,
+)
+
+from conftest import PAPER, ROOT
+
+HERE = Path(__file__).resolve().parent
+CORPUS = sorted((HERE / "bad_input").glob("*.yaml"))
+GALLOPKIT = Path(sys.executable).parent / "gallopkit"
+MAX_LINE = 300
+
+
+def expectation(path: Path) -> str:
+    for line in path.read_bytes().decode("utf-8", "replace").splitlines()[:3]:
+        if line.startswith("# expect: "):
+            return line[len("# expect: "):]
+    raise AssertionError(f"{path.name} has no '# expect:' line")
+
+
+def one_clean_line(err: str, pattern: str) -> str:
+    """The single line of `err`; asserts the rules of bad input."""
+    assert "Traceback" not in err, err
+    assert err.endswith("\n") and err.count("\n") == 1, f"not exactly one line: {err!r}"
+    line = err[:-1]
+    assert line.startswith("gallopkit: error: "), line
+    assert len(line) <= MAX_LINE, f"{len(line)} characters: {line}"
+    assert line.isprintable(), repr(line)
+    assert re.search(pattern, line), f"{pattern!r} not in {line!r}"
+    return line
+
+
+def run_main(capsys, argv):
+    rc = main([str(a) for a in argv])
+    out, err = capsys.readouterr()
+    return rc, out, err
+
+
+# ----------------------------------------------------------------------------------------
+# The files of tests/bad_input
+def test_corpus_is_large():
+    assert len(CORPUS) >= 60
+
+
+@pytest.mark.parametrize("path", CORPUS, ids=lambda p: p.stem)
+def test_bad_file(path, capsys):
+    pattern = expectation(path)
+    rc, out, err = run_main(capsys, ["critical", path])
+    assert rc == 2
+    assert out == ""
+    line = one_clean_line(err, pattern)
+    # the Python API raises ParameterError with the same message
+    with pytest.raises(ParameterError) as e:
+        load_params(path)
+    assert f"gallopkit: error: {e.value}" == line
+
+
+# ----------------------------------------------------------------------------------------
+# Command lines
+P = "PAPER"
+BAD_ARGS = [
+    # --set: syntax, keys, list indices
+    (["critical", P, "--set", "cable.length"], r"override 'cable\.length': expected KEY=VALUE"),
+    (["critical", P, "--set", "=3"], r"override '=3': the key is empty"),
+    (["critical", P, "--set", "cable..length=3"], r"override cable\.\.length: an empty key part"),
+    (["critical", P, "--set", "cable.lenght=3"], r"cable\.lenght: unknown key 'lenght', did you mean 'length'\?"),
+    (["critical", P, "--set", "cabel.length=3"], r"cabel: unknown key 'cabel', did you mean 'cable'\?"),
+    (["critical", P, "--set", "cable.colour=red"], r"cable\.colour: unknown key 'colour'"),
+    (["critical", P, "--set", "dampers.5.position=0.1"], r"index 5 is out of range; dampers has 1 item"),
+    (["critical", P, "--set", "dampers.-1.position=0.1"], r"dampers\.-1 must be a list index \(0 to 0\)"),
+    (["critical", P, "--set", "dampers=[]", "--set", "dampers.0.position=0.1"], r"index 0 is out of range; dampers has 0"),
+    (["critical", P, "--set", "cable.length.x=3"], r"cable\.length is a value, not a mapping or list"),
+    (["critical", P, "--set", "cable=3"], r"cable = 3: must be a mapping of keys"),
+    # --set: values
+    (["critical", P, "--set", "cable.length=1:30"], r"cable\.length = '1:30': must be a number.*YAML 1\.2"),
+    (["critical", P, "--set", "cable.length=010"], r"cable\.length = '010': must be a number.*YAML 1\.2"),
+    (["critical", P, "--set", "cable.length=215_11"], r"cable\.length = '215_11'"),
+    (["critical", P, "--set", "cable.tension=0o17"], r"cable\.tension = '0o17'"),
+    (["critical", P, "--set", "wind.angle=on"], r"wind\.angle = 'on': must be a number"),
+    (["critical", P, "--set", "analysis.cases=[[1.i]]"], r"analysis\.cases\.0 = \['1\.i'\]"),
+    (["critical", P, "--set", "analysis.cases=" + "[" * 1000 + "]" * 1000], r"analysis\.cases(\.0)+: at column \d+: nested deeper than 20"),
+    (["critical", P, "--set", "analysis.wind_speed={start: 0, stop: 1, step: 0.5, stop: 2}"],
+     r"override analysis\.wind_speed\.stop: duplicate key 'stop', at column \d+ and again at column \d+"),
+    (["critical", P, "--set", "analysis.cases=&a [*a]"], r"alias \*a is not defined"),
+    (["critical", P, "--set", "cable.length=[1, 2"], r"override cable\.length='\[1, 2': not valid YAML at column 6"),
+    (["critical", P, "--set", "cable.tension=1e308"], r"cable\.tension = 1e\+308: allowed is 1 <= tension <= 1e\+10"),
+    (["critical", P, "--set", "cable.mass_per_length=1e-300"], r"cable\.mass_per_length = 1e-300: allowed is"),
+    (["critical", P, "--set", "wind.angle=1e300"], r"wind\.angle = 1e\+300: allowed is -360 <= angle <= 360"),
+    (["critical", P, "--set", "cable.length=1e-200"], r"cable\.length = 1e-200: allowed is 0\.001 <= length"),
+    (["critical", P, "--set", "dampers.0.coefficient=1e300"], r"dampers\.0\.coefficient = 1e\+300: allowed is 'optimal' or"),
+    (["critical", P, "--set", "cable.length=1e400"], r"override cable\.length = 1e400 is beyond the range of a float"),
+    (["critical", P, "--set", "analysis.wind_speed.step=1e-6"], r"analysis\.wind_speed\.step = 1e-06 gives 1e\+08 wind speeds"),
+    (["critical", P, "--set", "analysis.n_modes=100000"], r"analysis\.n_modes = 100000: allowed is 1 <= n_modes <= 400"),
+    (["critical", P, "--set", "analysis.n_modes=-3"], r"analysis\.n_modes = -3: allowed is 1 <= n_modes"),
+    (["critical", P, "--set", "wind.profile=logg"], r"wind\.profile = 'logg'.*did you mean 'log'\?"),
+    (["critical", P, "--set", "cable.tension=" + "x" * 5000], r"cable\.tension = 'x+\.\.\.x+': must be a number"),
+    (["critical", P, "--set", "cable." + "y" * 5000 + "=1"], r"cable\.y+\.\.\.: unknown key 'y+\.\.\.'"),
+    (["critical", P, "--set", "wind.angle=\x1b[2J"], r"override wind\.angle='\\x1b\[2J': not YAML text: character #x001b"),
+    (["critical", P, "--set", "cable.len\ngth=3"], r"cable\.len\\ngth: unknown key"),
+    # options of the subcommands
+    (["critical", P, "--case", "9.z"], r"case = '9\.z': allowed are 1\.i"),
+    (["critical", P, "--case", "1.i", "--case", "1.i"], r"--case '1\.i' is given twice"),
+    (["critical", P, "--elements", "100"], r"--elements = 100: applies to --solver fe only"),
+    (["critical", P, "--solver", "fe", "--elements", str(10**7)], rf"--elements = 10000000: allowed is 1 <= elements <= {MAX_FE_ELEMENTS}"),
+    (["critical", P, "--solver", "fe", "--elements", "-3"], r"--elements = -3: allowed is 1 <= elements"),
+    (["critical", P, "--solver", "fe", "--elements", "abc"], r"argument --elements: invalid int value: 'abc'"),
+    (["critical", P, "--solver", "magic"], r"argument --solver: invalid choice: 'magic'"),
+    (["critical", P, "--solver", "fe", "--case", "1.i"], r"case = '1\.i'"),
+    (["critical"], r"the following arguments are required: PARAMS"),
+    (["critical", "missing.yaml"], r"parameter file 'missing\.yaml' does not exist"),
+    (["critical", ROOT / "params"], r"parameter file '.*params' is a directory"),
+    (["modes", P, "--plane", "z"], r"argument --plane: invalid choice: 'z'"),
+    (["modes", P, "--plane", "z" * 5000], r"argument --plane: invalid choice: 'z+\.\.\.' \(choose from 'x', 'y'\)"),
+    (["modes", P, "--bogus"], r"unrecognized arguments: --bogus"),
+    (["modes", P, "--set", "analysis.n_modes=0"], r"analysis\.n_modes = 0: allowed is 1 <= n_modes"),
+    (["eigenvalues", P, "--case", "9.z", "-o", "OUT"], r"case = '9\.z'"),
+    (["eigenvalues", P, "--case", "1.i", "--case", "1.i", "-o", "OUT"], r"--case '1\.i' is given twice"),
+    (["eigenvalues", P], r"the following arguments are required: -o/--output"),
+    (["eigenvalues", P, "-o", ""], r"-o '': give a file name"),
+    (["eigenvalues", P, "-o", ROOT / "params"], r"-o '.*params' is a directory; give a file name in it"),
+    (["sweep", P, "--vary", "cable.tension=3e6:4e6:2", "-o", ""], r"-o '': give a file name"),
+    (["sweep", P, "--vary", f"cable.tension=3e6:4e6:{10**9}", "-o", "OUT"],
+     rf"vary cable\.tension: COUNT = 1000000000 makes a grid of 1000000000 = 1e\+09 points; at most {MAX_SWEEP_POINTS}"),
+    (["sweep", P, "--vary", "cable.tension=3e6:4e6:2000", "--vary", "dampers.0.position=0.01:0.1:2000", "-o", "OUT"],
+     r"vary dampers\.0\.position: COUNT = 2000 makes a grid of 2000 x 2000 = 4e\+06 points"),
+    (["sweep", P, "--vary", "cable.tension=1:2:-3", "-o", "OUT"], r"--vary 'cable\.tension=1:2:-3': COUNT = -3 must be >= 1"),
+    (["sweep", P, "--vary", "cable.tension", "-o", "OUT"], r"--vary 'cable\.tension': expected KEY=START:STOP:COUNT"),
+    (["sweep", P, "--vary", "cable.tension=a:b:c", "-o", "OUT"], r"START and STOP must be numbers"),
+    (["sweep", P, "--vary", "cable.tension=3e6:4e6:2", "--vary", "cable.tension=1:2:2", "-o", "OUT"], r"varied twice"),
+    (["sweep", P, "--vary", "cable.tension=3e6:4e6:2", "--workers", "0", "-o", "OUT"], r"--workers = 0: allowed is 1 <= workers"),
+    (["sweep", P, "--vary", "cable.tension=3e6:4e6:2", "--workers", "100000", "-o", "OUT"], r"--workers = 100000: allowed is 1 <= workers <= 256"),
+    (["sweep", P, "--vary", "cable.tension=3e6:4e6:2", "--workers", "2", "--scheduler", "tcp://127.0.0.1:1", "-o", "OUT"],
+     r"--workers = 2: applies to the local cluster only"),
+    (["sweep", P, "--vary", "cable.tension=0:1:2", "-o", "OUT"], r"cable\.tension = 0(\.0)?: allowed is 1 <= tension"),
+    (["sweep", P, "--vary", "cable.tension=3e6:4e6:2", "--set", "cable.lenght=1", "-o", "OUT"], r"cable\.lenght: unknown key"),
+    (["run", "--only", "nosuchnotebook", "--output", "OUT"], r"--only 'nosuchnotebook': not a notebook"),
+    (["run", "--params", "missing.yaml", "--output", "OUT"], r"parameter file '.*missing\.yaml' does not exist"),
+    ([], r"the following arguments are required: command"),
+    (["nosuchcmd"], r"argument command: invalid choice: 'nosuchcmd'"),
+]
+
+
+@pytest.mark.parametrize("argv, pattern", BAD_ARGS, ids=[f"{i:02d}-{a[0] if a else 'none'}" for i, (a, _) in enumerate(BAD_ARGS)])
+def test_bad_command_line(argv, pattern, capsys, tmp_path):
+    argv = [PAPER if a == P else (tmp_path / "out.nc" if a == "OUT" else a) for a in argv]
+    rc, out, err = run_main(capsys, argv)
+    assert rc == 2
+    assert out == ""
+    one_clean_line(err, pattern)
+    assert not (tmp_path / "out.nc").exists()
+
+
+# ----------------------------------------------------------------------------------------
+# Files made here: not text, not files, too big, not mappings
+def _write(tmp_path, name, data):
+    p = tmp_path / name
+    (p.write_bytes if isinstance(data, bytes) else p.write_text)(data)
+    return p
+
+
+MADE = {
+    "latin1.yaml": (PAPER.read_text().replace("paper-gjelstrup2012a", "C\u00e2ble").encode("latin-1"),
+                    r"latin1\.yaml' is not UTF-8 text \(byte 0xe2 at offset \d+\)"),
+    "image.png": (b"\x89PNG\r\n\x1a\n" + bytes(range(256)) * 4, r"image\.png' is not UTF-8 text \(byte 0x89 at offset 0\)"),
+    "utf16.yaml": (PAPER.read_text().encode("utf-16"), r"utf16\.yaml' is not UTF-8 text"),
+    "zero_bytes.yaml": (b"", r"zero_bytes\.yaml' is empty; it must hold a mapping of the keys name, description, cable"),
+    "whitespace.yaml": ("\n\n   \n", r"whitespace\.yaml' is empty"),
+    "huge.yaml": (PAPER.read_text() + "#" * 1_100_000 + "\n", r"huge\.yaml' is larger than 1000000 bytes"),
+    "table_rows.yaml": (PAPER.read_text().replace("analysis:\n", "  along_cable:\n" + "".join(
+        f"    - {{z_over_L: {i / 1001}, drag: 1.0, lift: 0.0, drag_slope: 0.0, lift_slope: 0.0}}\n"
+        for i in range(1002)) + "analysis:\n"), r"table_rows\.yaml': aerodynamics\.along_cable has 1002 rows; at most 1000"),
+    "new\nline.yaml": (PAPER.read_text().replace("length: 215.11", "length: 0"), r"new\\nline\.yaml'"),
+}
+
+
+@pytest.mark.parametrize("name", list(MADE), ids=lambda n: n.replace("\n", "_"))
+def test_bad_made_file(name, tmp_path, capsys):
+    data, pattern = MADE[name]
+    path = _write(tmp_path, name, data)
+    rc, out, err = run_main(capsys, ["critical", path])
+    assert rc == 2 and out == ""
+    line = one_clean_line(err, pattern)
+    with pytest.raises(ParameterError) as e:
+        load_params(path)
+    assert f"gallopkit: error: {e.value}" == line
+
+
+def test_utf8_bom_and_yaml12_text_are_fine(tmp_path):
+    text = PAPER.read_text().replace("name: paper-gjelstrup2012a", "name: yes").replace(
+        "description: The paper's application (its Figs. 2-5)", "description: 2024-01-01")
+    p = _write(tmp_path, "bom.yaml", b"\xef\xbb\xbf" + text.encode())
+    params = load_params(p)
+    assert params.name == "yes" and params.description == "2024-01-01"  # text in YAML 1.2
+    assert params.cable.tension == 3.69e6 and isinstance(params.cable.tension, float)
+
+
+# ----------------------------------------------------------------------------------------
+# Real subprocesses (a handful: each costs an interpreter start)
+def _gallopkit(*args):
+    return subprocess.run([str(GALLOPKIT), *map(str, args)], capture_output=True, text=True, timeout=120)
+
+
+@pytest.mark.parametrize(
+    "args, pattern",
+    [
+        (["critical", HERE / "bad_input" / "billion_laughs.yaml"], r"more than \d+ values"),
+        (["modes", HERE / "bad_input" / "duplicate_key.yaml"], r"cable\.tension: duplicate key 'tension', at line 7"),
+        (["critical", PAPER, "--set", "cable.lenght=215"], r"did you mean 'length'\?"),
+        (["sweep", PAPER, "--vary", f"cable.tension=3e6:4e6:{10**9}", "-o", "never.nc"], r"at most \d+ are allowed"),
+    ],
+    ids=["billion-laughs", "duplicate-key", "typo", "sweep-size"],
+)
+def test_subprocess_bad_input(args, pattern, tmp_path):
+    args = [tmp_path / a if a == "never.nc" else a for a in args]
+    r = _gallopkit(*args)
+    assert r.returncode == 2, r.stderr
+    assert r.stdout == ""
+    one_clean_line(r.stderr, pattern)
+    assert not (tmp_path / "never.nc").exists()
+
+
+def test_subprocess_binary_file(tmp_path):
+    p = _write(tmp_path, "x.yaml", bytes(range(256)))
+    r = _gallopkit("eigenvalues", p, "-o", tmp_path / "x.nc")
+    assert r.returncode == 2
+    one_clean_line(r.stderr, r"x\.yaml' is not UTF-8 text")
+
+
+def test_subprocess_ctrl_c_is_one_line_and_130(tmp_path):
+    """A real SIGINT while a subcommand runs: 'gallopkit: interrupted', status 130."""
+    code = textwrap.dedent("""
+        import os, signal, sys, threading, time
+        import gallopkit.cli as cli
+        cli.load_params = lambda *a, **k: time.sleep(60)   # a long computation
+        threading.Timer(0.3, os.kill, (os.getpid(), signal.SIGINT)).start()
+        sys.exit(cli.main(["critical", sys.argv[1]]))
+    """)
+    r = subprocess.run([sys.executable, "-c", code, str(PAPER)], capture_output=True, text=True, timeout=60)
+    assert r.returncode == 130, r.stderr
+    assert r.stderr == "gallopkit: interrupted\n"
+
+
+# ----------------------------------------------------------------------------------------
+# Ctrl-C in every subcommand (in-process)
+@pytest.mark.parametrize("argv", [
+    ["modes", P], ["critical", P], ["critical", P, "--solver", "fe"], ["eigenvalues", P, "-o", "OUT"],
+    ["sweep", P, "--vary", "cable.tension=3e6:4e6:2", "-o", "OUT"], ["run", "--output", "OUT"],
+])
+def test_keyboard_interrupt_every_subcommand(argv, monkeypatch, capsys, tmp_path):
+    import gallopkit.cli as cli
+    import gallopkit.pipeline as pipeline
+
+    def interrupt(*a, **k):
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(cli, "load_params", interrupt)
+    monkeypatch.setattr(pipeline, "run", interrupt)
+    argv = [PAPER if a == P else (tmp_path / "out" if a == "OUT" else a) for a in argv]
+    rc, out, err = run_main(capsys, argv)
+    assert rc == 130
+    assert err == "gallopkit: interrupted\n"
+
+
+def test_broken_pipe_is_quiet(monkeypatch, capsys):
+    import gallopkit.cli as cli
+
+    def broken(*a, **k):
+        raise BrokenPipeError(32, "Broken pipe")
+
+    monkeypatch.setattr(cli, "load_params", broken)
+    rc, out, err = run_main(capsys, ["modes", PAPER])
+    assert rc == 141 and err == ""
+
+
+# ----------------------------------------------------------------------------------------
+# The Python API: a ParameterError for each class of bad input
+def _raises(pattern, fn, *args, **kw):
+    with pytest.raises(ParameterError) as e:
+        fn(*args, **kw)
+    msg = str(e.value)
+    assert re.search(pattern, msg), msg
+    assert "\n" not in msg and len(msg) <= 280
+    return msg
+
+
+def test_api_yaml11_forms(paper):
+    for text, value in [("1:30", "'1:30'"), ("010", "'010'"), ("215_11", "'215_11'"), ("0x1F", "'0x1F'"),
+                        ("0o17", "'0o17'"), ("0b11", "'0b11'"), ("+0x1", "'\\+0x1'")]:
+        _raises(rf"cable\.length = {value}: must be a number.*YAML 1\.2", with_overrides, paper, [f"cable.length={text}"])
+    assert _yaml_load("a: [yes, no, on, off, y, n, true, False, ~, null, '', 3.69e6, 1e5, .5, 1., 0, -0, +7]")["a"] == [
+        "yes", "no", "on", "off", "y", "n", True, False, None, None, "", 3.69e6, 1e5, 0.5, 1.0, 0, 0, 7]
+    assert _yaml_load("a: [1:30, 010, 215_11, 0x1F, 2001-12-14]")["a"] == ["1:30", "010", "215_11", "0x1F", "2001-12-14"]
+
+
+def test_api_duplicates(tmp_path):
+    p = _write(tmp_path, "d.yaml", PAPER.read_text() + "wind:\n  profile: uniform\n")
+    _raises(r"d\.yaml': wind: duplicate key 'wind', at line 16 and again at line 3[0-9]", load_params, p)
+    _raises(r"^a\.b: duplicate key 'b', at line 2 and again at line 3", _yaml_load, "a:\n  b: 1\n  b: 2\n")
+
+
+def test_api_alias_budget():
+    bomb = "\n".join(["a0: &a0 [x, x, x, x, x, x, x, x, x, x]"]
+                     + [f"a{i}: &a{i} [" + ", ".join([f"*a{i - 1}"] * 10) + "]" for i in range(1, 9)])
+    _raises(rf"more than {MAX_YAML_VALUES} values", _yaml_load, bomb)
+    # a few aliases are fine, and every alias is an independent copy
+    d = _yaml_load("a: &r {z: 1}\nb: *r\nc: *r\n")
+    assert d == {"a": {"z": 1}, "b": {"z": 1}, "c": {"z": 1}} and d["a"] is not d["b"]
+
+
+def test_api_structure(tmp_path, paper):
+    _raises(r"analysis\.cases\.0 = \['1\.i'\]", with_overrides, paper, ["analysis.cases=[[1.i]]"])
+    _raises(r"analysis\.cases\.0 = \['1\.i'\]", with_overrides, paper, {"analysis.cases": [["1.i"]]})
+    _raises(r"nested deeper than 20 levels", _yaml_load, "a: " + "[" * 100000 + "]" * 100000)
+    deep = []
+    for _ in range(5000):
+        deep = [deep]
+    _raises(r"analysis\.cases\.0 = \[+\.\.\.\]+: Input should be", with_overrides, paper, {"analysis.cases": deep})
+    _raises(r"x\.yaml' is not UTF-8 text", load_params, _write(tmp_path, "x.yaml", b"name: \xff\xfe"))
+    _raises(r"is a directory", load_params, tmp_path)
+    _raises(r"does not exist", load_params, tmp_path / "nope.yaml")
+    _raises(r"is empty", load_params, _write(tmp_path, "e.yaml", "# nothing\n"))
+    _raises(r"not a list", load_params, _write(tmp_path, "l.yaml", "- 1\n- 2\n"))
+    _raises(r"not a single value \(42\)", load_params, _write(tmp_path, "s.yaml", "42\n"))
+    _raises(r"must be a file name \(str or Path\), not int", load_params, 42)
+    _raises(r"parameters must be a mapping", parse_params, [1, 2])
+
+
+def test_api_typo_reported_before_missing_key():
+    data = _yaml_load(PAPER.read_text().replace("length: 215.11", "lenght: 215.11"))
+    msg = _raises(r"^cable\.lenght: unknown key 'lenght', did you mean 'length'\?", parse_params, data)
+    assert "missing" not in msg
+    data = _yaml_load(PAPER.read_text().replace("wind:", "wnid:"))
+    _raises(r"^wnid: unknown key 'wnid', did you mean 'wind'\?", parse_params, data)
+
+
+@pytest.mark.parametrize("overrides, pattern", [
+    ("cable.length=3", r"overrides = 'cable\.length=3' \(a single str\): allowed is a mapping"),
+    (b"cable.length=3", r"overrides = b'cable\.length=3' \(a single bytes\)"),
+    ([1, 2], r"overrides\[0\] = 1 \(int\)"),
+    ([("cable.length", 3)], r"overrides\[0\] = \('cable\.length', 3\) \(tuple\)"),
+    ({1: 2}, r"overrides key 1 \(int\)"),
+    ({("a", "b"): 2}, r"overrides key \('a', 'b'\) \(tuple\)"),
+    ({"": 2}, r"overrides key '': the key is empty"),
+    (42, r"overrides = 42 \(int\)"),
+    (3.5, r"overrides = 3\.5 \(float\)"),
+    (["cable.length"], r"expected KEY=VALUE"),
+])
+def test_api_overrides_of_the_wrong_kind(paper, paper_path, overrides, pattern):
+    _raises(pattern, with_overrides, paper, overrides)
+    _raises(pattern, load_params, paper_path, overrides=overrides)
+    _raises(pattern, apply_overrides, paper.model_dump(mode="json"), overrides)
+
+
+def test_api_overrides_of_the_right_kind(paper):
+    assert with_overrides(paper, None) == paper
+    assert with_overrides(paper, (s for s in ["cable.tension=4e6"])).cable.tension == 4e6
+    assert with_overrides(paper, {"cable.tension": 4e6}).cable.tension == 4e6
+
+
+@pytest.mark.parametrize("key, value, pattern", [
+    ("cable.tension", 1e308, r"allowed is 1 <= tension <= 1e\+10 \[N\]"),
+    ("cable.mass_per_length", 1e-300, r"allowed is 0\.001 <= mass_per_length <= 100000 \[kg/m\]"),
+    ("wind.angle", 1e300, r"allowed is -360 <= angle <= 360 \[deg\]"),
+    ("cable.length", 1e-200, r"allowed is 0\.001 <= length <= 100000 \[m\]"),
+    ("cable.width", 1e3, r"allowed is 0\.001 <= width <= 10 \[m\]"),
+    ("dampers.0.coefficient", 1e300, r"allowed is 'optimal' or 0 <= coefficient <= 1e\+12 \[N s/m\]"),
+    ("dampers.0.coefficient", float("inf"), r"allowed is 'optimal' or 0 <= coefficient"),
+    ("wind.air_density", 1e5, r"allowed is 0\.1 <= air_density <= 10 \[kg/m3\]"),
+    ("wind.roughness_length", 1e-9, r"allowed is 1e-06 <= roughness_length <= 10 \[m\]"),
+    ("aerodynamics.drag", 1e9, r"allowed is -100 <= drag <= 100"),
+    ("cable.length", 10**400, r"must be a number; allowed is 0\.001 <= length.*beyond the range of a float"),
+    ("cable.length", float("nan"), r"must be a finite number"),
+])
+def test_api_magnitudes(paper, key, value, pattern):
+    _raises(rf"^{re.escape(key)} = .*: {pattern}", with_overrides, paper, {key: value})
+
+
+def test_api_bounds_are_documented():
+    for model, field in [("CableParams", "length"), ("CableParams", "tension"), ("WindParams", "angle"),
+                         ("DamperParams", "coefficient"), ("WindParams", "air_density")]:
+        assert "allowed" in getattr(gallopkit.params, model).model_fields[field].description
+    assert gallopkit.params.allowed("cable.length") == "0.001 <= length <= 100000 [m]"
+
+
+def test_api_sizes(paper):
+    _raises(rf"gives 1e\+08 wind speeds.*at most {MAX_WIND_SPEEDS}", with_overrides, paper,
+            {"analysis.wind_speed.step": 1e-6})
+    _raises(r"x 800 modes \(2 n_modes\) = 4\.8e\+07 eigenvalues", with_overrides, paper,
+            {"analysis.wind_speed.step": 0.01, "analysis.n_modes": 400})
+    _raises(r"analysis\.n_modes = 1000000000", with_overrides, paper, {"analysis.n_modes": 10**9})
+    _raises(r"at most 1000000 are allowed", check_sweep_points, {"cable.tension": 10**9})
+    from gallopkit.sweep import parse_vary
+
+    _raises(r"COUNT = 1000000000000", parse_vary, [f"cable.tension=1:2:{10**12}"])
+    # the limits leave the paper's study and its largest grids alone
+    assert with_overrides(paper, {"analysis.wind_speed.step": 0.01}).analysis.wind_speed.values().size == MAX_WIND_SPEEDS
+    assert with_overrides(paper, {"analysis.n_modes": 400}).analysis.n_modes == 400
+
+
+def test_messages_are_one_bounded_line():
+    e = ParameterError("a\nb\r\nc" + "x" * 1000)
+    assert "\n" not in str(e) and "\r" not in str(e) and len(str(e)) == 280 and str(e).endswith("...")
+    import pickle
+
+    assert str(pickle.loads(pickle.dumps(e))) == str(e)  # dask sends it between processes
+
+
+def test_params_files_still_load_and_round_trip():
+    for f in sorted((ROOT / "params").glob("*.yaml")):
+        p = load_params(f)
+        assert parse_params(_yaml_load(params_to_yaml(p))) == p
+    import yaml
+
+    # strings that either YAML version would read as something else are quoted
+    text = params_to_yaml(load_params(PAPER, {"name": "1e5", "description": "yes", "aerodynamics.source": "010"}))
+    assert yaml.safe_load(text)["name"] == "1e5" and yaml.safe_load(text)["description"] == "yes"
+    assert _yaml_load(text)["name"] == "1e5" and _yaml_load(text)["aerodynamics"]["source"] == "010"
+    assert isinstance(load_params(PAPER), Params)
