@@ -726,6 +726,7 @@ _KIND_TEXT = {
     "model_attributes_type": "must be a mapping of keys",
     "dict_type": "must be a mapping of keys",
     "tuple_type": "must be a list",
+    "invalid_key": "keys must be text",
     "list_type": "must be a list",
 }
 
@@ -985,6 +986,9 @@ def load_params(path: str | Path, overrides: Mapping[str, Any] | Iterable[str] |
 
 def with_overrides(params: Params, overrides: Mapping[str, Any] | Iterable[str] | None) -> Params:
     """`params` with dotted-key overrides (as :func:`load_params` takes them), validated."""
+    if not isinstance(params, Params):
+        raise ParameterError(f"params = {_short(params, 40)} ({type(params).__name__}): must be gallopkit.Params, "
+                             "e.g. from load_params")
     return parse_params(apply_overrides(params.model_dump(mode="json"), overrides))
 
 

@@ -353,6 +353,8 @@ def test_api_structure(tmp_path, paper):
     _raises(r"not a single value \(42\)", load_params, _write(tmp_path, "s.yaml", "42\n"))
     _raises(r"must be a file name \(str or Path\), not int", load_params, 42)
     _raises(r"parameters must be a mapping", parse_params, [1, 2])
+    _raises(r"^1 = 1: keys must be text", parse_params, {**paper.model_dump(mode="json"), 1: 1})
+    _raises(r"params = \{.*\(dict\): must be gallopkit\.Params", with_overrides, paper.model_dump(), [])
 
 
 def test_api_typo_reported_before_missing_key():
