@@ -818,7 +818,7 @@ def damper_modes(length: float, tension: float, mass_per_length: float, position
 
 
 #: Smallest self-orthogonality ratio of an exact mode that the truncated expansion accepts.
-SELF_ORTHOGONALITY_MIN = 0.05
+SELF_ORTHOGONALITY_MIN = 0.02
 
 
 def self_orthogonality(modes: "Modes") -> np.ndarray:

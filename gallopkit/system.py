@@ -159,18 +159,47 @@ class GallopingSystem:
     Phi_hat: np.ndarray
     params: Params = field(repr=False)
     shape_norms: np.ndarray = field(default=None, repr=False)  # int |phi_k|^2 dz per coordinate [m]
+    B: np.ndarray | None = field(default=None, repr=False)  # G^-1 Phi_hat [1/(m/s)] (derivative form)
 
     @property
     def size(self) -> int:
         return self.Lambda.size
 
+    @property
+    def form(self) -> str:
+        """'velocity' (Eq. 26: S = Lambda + U A) or 'derivative' (S = (I + U B)^-1 Lambda)."""
+        return "velocity" if self.B is None else "derivative"
+
+    @property
+    def first_order(self) -> np.ndarray:
+        """dS/dU at U = 0 [1/m]: A - B Lambda (both forms give -G^-1 Phi_hat Lambda there)."""
+        return self.A if self.B is None else self.A - self.B * self.Lambda[None, :]
+
     def matrix(self, wind_speed) -> np.ndarray:
-        """S at reference wind speed(s) U_e [m/s]: shape (n, n), or (len(U), n, n) for an array."""
+        r"""S at reference wind speed(s) U_e [m/s]: shape (n, n), or (len(U), n, n) for an array.
+
+        :math:`S = (I + U_e B)^{-1}(\Lambda + U_e A)`; B is absent in the velocity form.
+        """
         U = np.asarray(wind_speed, dtype=float)
         S = U[..., None, None] * self.A
         idx = np.arange(self.size)
         S[..., idx, idx] += self.Lambda
-        return S
+        if self.B is None:
+            return S
+        Mx = U[..., None, None] * self.B
+        Mx[..., idx, idx] += 1.0
+        return np.linalg.solve(Mx, S)
+
+    def slopes(self, wind_speed: float, lam: np.ndarray, V: np.ndarray) -> np.ndarray:
+        """First-order sensitivities d(lambda_i)/dU of the eigenpairs (lam, V) of S(U) [1/m]."""
+        W = np.linalg.inv(V)  # rows: left eigenvectors normalised to W V = I
+        if self.B is None:
+            return np.einsum("ij,ji->i", W @ self.A, V)
+        # S v = mu v  <=>  (Lambda + U A) v = mu (I + U B) v:  dmu/dU = w (I+UB)^-1 (A - mu B) v
+        Mx = float(wind_speed) * self.B
+        Mx[np.diag_indices(self.size)] += 1.0
+        WM = np.linalg.solve(Mx.T, W.T).T
+        return np.einsum("ij,ji->i", WM @ self.A, V) - lam * np.einsum("ij,ji->i", WM @ self.B, V)
 
     def eigvals(self, wind_speed) -> np.ndarray:
         """System eigenvalues [1/s] at U_e (batched over an array of speeds)."""
@@ -258,6 +287,11 @@ def assemble(params: Params, case: str, n_modes: int | None = None, method: str 
     if case in ("2.ii", "2.iii"):
         Phi[co.n[:, None] != co.n[None, :]] = 0.0  # modal coupling neglected: pairs k separately
     Lam = co.eigenvalue
+    if case == "full" and all(b.method in ("exact", "string") for b in bases):
+        # every coordinate of a complete exact basis: the derivative form (docs: theory,
+        # truncation of the modal velocity) keeps the quasi-static share of the modes left out
+        B = Phi / co.g[:, None]
+        return GallopingSystem(case, co, Lam, np.zeros_like(Phi), Phi, params, norms, B)
     A = -(Phi / co.g[:, None]) * Lam[None, :]
     return GallopingSystem(case, co, Lam, A, Phi, params, norms)
 
@@ -324,9 +358,7 @@ def zero_wind_order(eigenvalue: np.ndarray) -> np.ndarray:
 def _eig_with_slopes(system: GallopingSystem, U: float):
     S = system.matrix(U)
     lam, V = np.linalg.eig(S)
-    # first-order eigenvalue sensitivity d(lambda)/dU = (V^-1 A V)_ii
-    slopes = np.einsum("ij,ji->i", np.linalg.solve(V, system.A), V)
-    return lam, V, slopes
+    return lam, V, system.slopes(U, lam, V)
 
 
 def _track(V_prev: np.ndarray, V_new: np.ndarray) -> np.ndarray:
@@ -379,15 +411,16 @@ def critical_wind_speed(params: Params, case: str, *, n_modes: int | None = None
     undamped = np.abs(lam0.real) <= 1e-12 * np.abs(lam0)
     if undamped.any():
         idx = np.flatnonzero(undamped)
+        A0 = sysm.first_order
         best = None
         for i in idx:
             grp = idx[np.abs(lam0[idx] - lam0[i]) <= 1e-9 * np.abs(lam0[i])]
             if grp[0] != i:
                 continue
-            if grp.size == 1:  # an isolated undamped coordinate: its slope is the diagonal of A
-                mu, W = sysm.A[grp, grp], np.ones((1, 1))
+            if grp.size == 1:  # an isolated undamped coordinate: its slope is the diagonal of dS/dU
+                mu, W = A0[grp, grp], np.ones((1, 1))
             else:
-                mu, W = np.linalg.eig(sysm.A[np.ix_(grp, grp)])
+                mu, W = np.linalg.eig(A0[np.ix_(grp, grp)])
             j = int(np.argmax(mu.real))
             if mu[j].real > 1e-14 * np.abs(mu).max() and (best is None or mu[j].real > best[0]):
                 best = (mu[j].real, grp[int(np.argmax(np.abs(W[:, j])))])

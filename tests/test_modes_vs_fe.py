@@ -3,10 +3,14 @@ the damper's coefficient near η = c/√(Tm) = 2 (the matched impedance, where a
 damper-localised roots runs off to Im θ → ∞) and near a branch point (two modes merging).
 
 Reference: gallopkit.fe.critical_wind_speed_fe (quadratic elements, Richardson-extrapolated
-over three meshes; it uses no modal shapes). The property: away from η = 2 the exact modal
-critical speed of case `full` agrees with it within 0.1 %, or the modal method refuses with
-a clear error because its basis is ill-conditioned (a branch point); near η = 2 the paper's
-layout is checked point by point.
+over three meshes; it uses no modal shapes). The property: the exact modal critical speed of
+case `full` agrees with it within 0.1 %, or the modal method refuses with a clear error
+because its basis is ill-conditioned; it never returns a number that disagrees.
+
+Drawn cases are kept where the comparison means what it says: the FE reference converged,
+and the mode that gallops well inside the band (FE mode number <= N - 3). A mode at the top
+of the band is coupled to modes the truncated expansion leaves out, and its speed can be tens
+of per cent off FE for any eta (the README's limits); that is not what these tests are about.
 """
 import math
 from pathlib import Path
@@ -19,68 +23,76 @@ from gallopkit.fe import critical_wind_speed_fe
 from gallopkit.modes import RootFindingError
 
 PAPER = Path(__file__).resolve().parents[1] / "params" / "paper.yaml"
+N = 10
 TOL = 1e-3  # the agreement asked of every layout (0.1 %)
 
 
-def _params(a, eta, n_modes=4):
+def _params(a, eta, n_modes=N):
     p = gallopkit.load_params(PAPER, {"analysis.modal_method": "exact", "analysis.n_modes": n_modes,
                                       "dampers.0.position": a, "analysis.wind_speed.stop": 300.0})
     return gallopkit.params.with_overrides(p, {"dampers.0.coefficient": eta * p.cable.impedance})
 
 
-def _compare(a, eta, n_modes=10, *, drawn=True):
-    p = _params(a, eta, n_modes)
+def _compare(a, eta, tol=TOL, *, drawn=True):
+    """The modal speed if it agrees with FE within tol, None if the modal method refused."""
+    p = _params(a, eta)
     ref = critical_wind_speed_fe(p)
-    converged = ref.speed is not None and ref.error_estimate < 1e-5 * ref.speed
+    meaningful = (ref.speed is not None and ref.error_estimate < 1e-5 * ref.speed
+                  and ref.structural_mode <= N - 3)
     if drawn:
-        assume(converged)  # a drawn case whose reference is not converged says nothing
+        assume(meaningful)
     else:
-        assert converged
+        assert meaningful
     try:
         r = gallopkit.critical_wind_speed(p, "full")
     except RootFindingError as exc:
         assert "ill-conditioned" in str(exc) or "branch point" in str(exc)
         return None
     assert r.speed is not None
-    assert abs(r.speed - ref.speed) <= TOL * ref.speed, (r.speed, ref.speed)
+    assert abs(r.speed - ref.speed) <= tol * ref.speed, (r.speed, ref.speed)
     return r.speed
 
 
-@settings(max_examples=8, deadline=None, derandomize=True)
-@given(a=st.floats(0.03, 0.45), eta=st.one_of(st.floats(0.3, 1.95), st.floats(2.05, 30.0)))
+@settings(max_examples=10, deadline=None, derandomize=True)
+@given(a=st.floats(0.03, 0.45), eta=st.one_of(st.floats(1.99, 2.01), st.floats(0.3, 30.0)))
+@example(a=0.08, eta=2.0)
+@example(a=0.3, eta=2.0)
+@example(a=0.45, eta=1.999999)
 @example(a=1 / 3, eta=math.sqrt(3))
 @example(a=1 / 3, eta=math.sqrt(3) * (1 + 1e-6))
 @example(a=1 / 3, eta=math.sqrt(3) * (1 - 1e-2))
-@example(a=0.27, eta=1.9999)
 def test_exact_modes_agree_with_fe_or_refuse(a, eta):
     _compare(a, eta)
 
 
+def test_ill_conditioned_basis_is_refused():
+    """d/L = 0.27, η = 1.9999: a localised root in the band has |g| at 3e-4 of its terms;
+    kept, it gives 26.6 m/s against FE's 65.6 (explicit meshes of 176 to 800 elements agree
+    to 1e-7). The exact method must refuse, in one line, pointing to the FE solver."""
+    with pytest.raises(RootFindingError, match=r"ill-conditioned .* d/L = 0\.27, eta .*1\.9999.*--solver fe"):
+        gallopkit.critical_wind_speed(_params(0.27, 1.9999), "full")
+
+
 @pytest.mark.parametrize("eta", [1.99, 1.9999, 2.0, 2.0001, 2.005, 2.01])
 def test_paper_position_near_eta_two(eta):
-    """d/L = 0.08, N = 10 (the paper's layout) across the matched impedance: within 5e-4 of
-    FE (measured at most 3.2e-4 where it answers; where the non-oscillatory root enters the
-    band, about 2.005-2.02, it is nearly self-orthogonal and the method refuses).
-    Larger d/L with few modes is not covered here: there the damper-localised family's
-    share of the response, lost with the modes out of the band, reaches 0.6 % (d/L = 0.15,
-    N = 4, η = 2), a limit the README states."""
-    p = _params(0.08, eta, 10)
+    """d/L = 0.08, N = 10 (the paper's layout) across the matched impedance: within 1e-4 of
+    FE (measured at most 3.7e-5 where it answers; where the non-oscillatory root enters the
+    band, about 2.008-2.015, it is nearly self-orthogonal and the method refuses)."""
+    p = _params(0.08, eta)
     ref = critical_wind_speed_fe(p)
     try:
         r = gallopkit.critical_wind_speed(p, "full")
     except RootFindingError as exc:
-        # refused only where the root in the band is nearly self-orthogonal (from about 2.005)
         assert "ill-conditioned" in str(exc) and eta > 2.0
         return
-    assert abs(r.speed - ref.speed) <= 5e-4 * ref.speed
+    assert abs(r.speed - ref.speed) <= 1e-4 * ref.speed
 
 
 def test_paper_cable_is_continuous_through_eta_two():
-    """The paper's cable (N = 10), η from 1.999 to 2.001: the issue's report was a drop to
-    17.7 m/s near 2 (the localised root counted as a low mode by its real part). Measured
-    against FE: within 3.3e-4 across the range, and continuous (no step above 1e-5
-    between 2 - 1e-6, 2 and 2 + 1e-6)."""
-    speeds = {eta: _compare(0.08, eta, 10, drawn=False) for eta in (1.999, 2.0 - 1e-6, 2.0, 2.0 + 1e-6, 2.001)}
+    """The issue's report was a drop to 17.7 m/s near 2 (the localised root counted as a low
+    mode by its real part). Now continuous: no step above 1e-6 between 2 - 1e-7, 2 and
+    2 + 1e-7, and within 1e-4 of FE."""
+    speeds = {eta: _compare(0.08, eta, 1e-4, drawn=False) for eta in (2.0 - 1e-7, 2.0, 2.0 + 1e-7)}
     assert None not in speeds.values()
     mid = speeds[2.0]
-    assert abs(speeds[2.0 - 1e-6] - mid) < 1e-5 * mid and abs(speeds[2.0 + 1e-6] - mid) < 1e-5 * mid
+    assert abs(speeds[2.0 - 1e-7] - mid) < 1e-6 * mid and abs(speeds[2.0 + 1e-7] - mid) < 1e-6 * mid

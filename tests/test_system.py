@@ -268,3 +268,22 @@ def test_saved_file_has_ordinary_permissions(paper_ds, tmp_path):
     path = gallopkit.save(paper_ds, tmp_path / "p.nc")
     assert stat.S_IMODE(os.stat(path).st_mode) == 0o666 & ~umask
     assert not list(tmp_path.glob("*.tmp"))
+
+
+@pytest.mark.parametrize("case, method", [("1.i", "exact"), ("full", "exact"), ("full", "asymptotic")])
+def test_eigenvalue_slopes_are_derivatives(paper, case, method):
+    """GallopingSystem.slopes against central differences of the eigenvalues of S(U), for the
+    velocity form (S = Lambda + U A) and the derivative form (S = (I + U B)^-1 Lambda)."""
+    sysm = assemble(paper, case, 6, method)
+    assert sysm.form == ("derivative" if (case, method) == ("full", "exact") else "velocity")
+    U, h = 40.0, 1e-4
+    lam, V = np.linalg.eig(sysm.matrix(U))
+    slopes = sysm.slopes(U, lam, V)
+    for sign in (1, -1):
+        lam_h = np.linalg.eigvals(sysm.matrix(U + sign * h))
+        # each eigenvalue moves to its nearest neighbour at U +- h
+        moved = np.array([lam_h[np.argmin(np.abs(lam_h - l))] for l in lam])
+        np.testing.assert_allclose((moved - lam) / (sign * h), slopes, rtol=1e-4, atol=1e-9)
+    # at U = 0 both forms start with the slope matrix -G^-1 Phi_hat Lambda
+    A0 = -(sysm.Phi_hat / sysm.coords.g[:, None]) * sysm.Lambda[None, :]
+    np.testing.assert_allclose(sysm.first_order, A0, rtol=1e-12, atol=1e-15)
