@@ -5,9 +5,16 @@ Each notebook of ``notebooks/`` runs through papermill with the project's own ke
 ``output_dir`` and ``quick``, in a temporary folder beside its results folder. Only when it
 succeeds does that folder replace ``results/<notebook>/`` (the executed notebook beside its
 artefacts); a failing notebook leaves its previous results untouched, the run goes on with
-the others, and the exit status is non-zero, naming the notebook and the failing cell.
+the others, and the exit status is non-zero, naming the notebook and the failing cell. A
+folder that cannot be written (read-only, full) fails its notebooks the same way.
 ``results/README.md`` is regenerated at the end: each study with its findings and figures,
 the critical speeds against the paper, the inferred inputs and the gallopkit version.
+
+The temporary folders are named ``.<notebook>.gallopkit-<host>-<pid>-<random>.tmp``; Ctrl-C
+and SIGTERM remove them (and stop the kernel at once), and a run removes those that a
+killed run left (its process no longer alive). Two runs into one output folder take turns
+in the replace step and the index through ``.gallopkit.lock`` in that folder (``flock``;
+the file stays), so each replace is whole: the last run to finish a notebook wins.
 """
 from __future__ import annotations
 
@@ -21,6 +28,8 @@ import time
 from dataclasses import dataclass
 from pathlib import Path
 
+from .dataset import (folder_lock, interrupted, interruptible, remove_stale, temporary_beside, temporary_folder,
+                      uninterrupted)
 from .params import ParameterError, load_params
 
 __all__ = ["run", "execute_notebook", "NOTEBOOKS", "KERNEL", "write_index"]
@@ -84,6 +93,12 @@ def _kernel_manager_class():
     class SlicedKernelManager(AsyncKernelManager):
         client_factory = Type(SlicedClient)
 
+        async def shutdown_kernel(self, now=False, restart=False):
+            # after Ctrl-C or SIGTERM, no polite shutdown request to a busy kernel (which
+            # logs a traceback when its reply finds the channels closed): kill it
+
+            return await super().shutdown_kernel(now=now or interrupted(), restart=restart)
+
     return SlicedKernelManager
 
 
@@ -96,8 +111,11 @@ class _Failure:
     evalue: str
     source: str
     kept: Path | None
+    stage: str | None = None
 
     def message(self) -> str:
+        if self.stage:
+            return f"notebook {self.name} ran, but {self.stage}: {self.ename}: {self.evalue}"
         where = "before any cell ran" if self.cell is None else (
             f"in cell {self.cell} of the executed notebook"
             + (f" (code cell [{self.exec_count}])" if self.exec_count else "")
@@ -155,12 +173,17 @@ def _publishable(folder: Path) -> None:
 
 
 def _replace(tmp: Path, final: Path) -> None:
-    """Put the folder `tmp` in place of `final` (renames only, so never half a folder)."""
+    """Put the folder `tmp` in place of `final` (renames only, so never half a folder).
+
+    The caller holds the output folder's lock (two runs into one folder take turns), and
+    an interrupt waits until both renames are done."""
+
     if final.exists():
-        old = Path(tempfile.mkdtemp(prefix=f".{final.name}.", suffix=".old", dir=final.parent))
+        old = temporary_folder(final.parent, final.name, suffix=".old")
         old.rmdir()
-        os.replace(final, old)
-        os.replace(tmp, final)
+        with uninterrupted():
+            os.replace(final, old)
+            os.replace(tmp, final)
         shutil.rmtree(old, ignore_errors=True)
     else:
         os.replace(tmp, final)
@@ -231,36 +254,52 @@ def _execute(src: Path, out: Path, name: str, params_path: Path, quick: bool, ke
              timeout: float) -> _Failure | None:
     import papermill
 
-    tmp = Path(tempfile.mkdtemp(prefix=f".{name}.", suffix=".tmp", dir=out))
-    nb_out = tmp / f"{name}.ipynb"
     try:
-        rel = os.path.relpath(params_path, tmp)
-    except ValueError:  # another drive
-        rel = str(params_path)
-    failure = None
+        tmp = temporary_folder(out, name)
+    except OSError as exc:  # a read-only output folder, a full disk
+        return _Failure(name, None, None, type(exc).__name__, _first_line(exc), "", None)
     try:
-        # relative paths, so that the executed notebook names no temporary folder
-        execute_notebook(src, ".", rel, quick, executed=nb_out, cwd=tmp, kernel_name=kernel_name, timeout=timeout)
-    except papermill.PapermillExecutionError as exc:
-        failure = _Failure(name, exc.cell_index, exc.exec_count, exc.ename, str(exc.evalue).strip(),
-                           _cell_source(nb_out, exc.cell_index, exc.exec_count), None)
-    except Exception as exc:  # noqa: BLE001 - kernel death, timeout, unreadable notebook: all reported
-        text = str(exc).strip()
-        failure = _Failure(name, None, None, type(exc).__name__, text.splitlines()[0] if text else "", "", None)
-    try:
+        nb_out = tmp / f"{name}.ipynb"
+        try:
+            rel = os.path.relpath(params_path, tmp)
+        except ValueError:  # another drive
+            rel = str(params_path)
+        failure = None
+        try:
+            # relative paths, so that the executed notebook names no temporary folder
+            execute_notebook(src, ".", rel, quick, executed=nb_out, cwd=tmp, kernel_name=kernel_name,
+                             timeout=timeout)
+        except papermill.PapermillExecutionError as exc:
+            failure = _Failure(name, exc.cell_index, exc.exec_count, exc.ename, str(exc.evalue).strip(),
+                               _cell_source(nb_out, exc.cell_index, exc.exec_count), None)
+        except Exception as exc:  # noqa: BLE001 - kernel death, timeout, unreadable notebook: all reported
+            failure = _Failure(name, None, None, type(exc).__name__, _first_line(exc, ""), "", None)
         if failure is not None:
             if nb_out.exists():
-                _FAILED_DIR.mkdir(parents=True, exist_ok=True)
-                failure.kept = _FAILED_DIR / f"{name}.ipynb"
-                shutil.copyfile(nb_out, failure.kept)
+                try:
+                    _FAILED_DIR.mkdir(parents=True, exist_ok=True)
+                    shutil.copyfile(nb_out, _FAILED_DIR / f"{name}.ipynb")
+                    failure.kept = _FAILED_DIR / f"{name}.ipynb"
+                except OSError:
+                    pass
             return failure
-        _scrub(nb_out, name)
-        _publishable(tmp)
-        _replace(tmp, out / name)
+        try:
+            _scrub(nb_out, name)
+            _publishable(tmp)
+            with folder_lock(out):
+                _replace(tmp, out / name)
+        except OSError as exc:
+            return _Failure(name, None, None, type(exc).__name__, _first_line(exc), "", None,
+                            stage="its results could not be put in place")
         return None
     finally:
         if tmp.exists():
             shutil.rmtree(tmp, ignore_errors=True)
+
+
+def _first_line(exc: BaseException, default: str | None = None) -> str:
+    text = str(exc).strip()
+    return text.splitlines()[0] if text else (type(exc).__name__ if default is None else default)
 
 
 def run(params_file=None, output=None, only=None, quick=False, *, notebooks_dir=None,
@@ -307,24 +346,38 @@ def run(params_file=None, output=None, only=None, quick=False, *, notebooks_dir=
     _check_kernel(kernel_name)
     out = Path(output or ROOT / "results").resolve()
     out.mkdir(parents=True, exist_ok=True)
-    failures = []
-    total = time.perf_counter()
-    for i, name in enumerate(names, 1):
-        print(f"[{i}/{len(names)}] {name} ...", end="", file=stream, flush=True)
-        t0 = time.perf_counter()
-        failure = _execute(nb_dir / f"{name}.ipynb", out, name, params_path, quick, kernel_name, timeout)
-        dt = time.perf_counter() - t0
-        if failure is None:
-            print(f" ok ({dt:.1f} s) -> {_shown(out / name)}", file=stream, flush=True)
-        else:
-            failures.append(failure)
-            print(f" FAILED ({dt:.1f} s)", file=stream, flush=True)
-    index = write_index(out, params, params_path, quick=quick, notebooks=available)
-    print(f"{len(names) - len(failures)} of {len(names)} notebooks ok in {time.perf_counter() - total:.1f} s; "
-          f"index {_shown(index)}", file=stream, flush=True)
+    with interruptible():
+        remove_stale(out)  # what runs killed earlier (SIGKILL, a power cut) left behind
+        failures = []
+        total = time.perf_counter()
+        for i, name in enumerate(names, 1):
+            print(f"[{i}/{len(names)}] {name} ...", end="", file=stream, flush=True)
+            t0 = time.perf_counter()
+            try:
+                failure = _execute(nb_dir / f"{name}.ipynb", out, name, params_path, quick, kernel_name, timeout)
+            except BaseException:  # Ctrl-C, SIGTERM: end the progress line; the caller says why
+                print(" interrupted", file=stream, flush=True)
+                raise
+            dt = time.perf_counter() - t0
+            if failure is None:
+                print(f" ok ({dt:.1f} s) -> {_shown(out / name)}", file=stream, flush=True)
+            else:
+                failures.append(failure)
+                print(f" FAILED ({dt:.1f} s)", file=stream, flush=True)
+        index_error = None
+        try:
+            with folder_lock(out):
+                shown = f"index {_shown(write_index(out, params, params_path, quick=quick, notebooks=available))}"
+        except OSError as exc:  # a read-only output folder
+            index_error, shown = f"{type(exc).__name__}: {_first_line(exc)}", "index NOT written"
+        print(f"{len(names) - len(failures)} of {len(names)} notebooks ok in {time.perf_counter() - total:.1f} s; "
+              f"{shown}", file=stream, flush=True)
     for f in failures:
         print(f"gallopkit: error: {f.message()}; its previous results are untouched", file=sys.stderr, flush=True)
-    return 1 if failures else 0
+    if index_error:
+        print(f"gallopkit: error: the index {_shown(out / 'README.md')} could not be written: {index_error}",
+              file=sys.stderr, flush=True)
+    return 1 if failures or index_error else 0
 
 
 def _shown(path: Path) -> str:
@@ -420,5 +473,12 @@ def write_index(out, params, params_path, quick: bool = False, notebooks=None) -
             lines += ["", "Files: " + ", ".join(f"[{f}]({name}/{f})" for f in others)]
         lines.append("")
     path = out / "README.md"
-    path.write_text("\n".join(lines).rstrip() + "\n")
+    tmp = temporary_beside(path)  # atomic: a concurrent reader never sees half an index
+    try:
+        Path(tmp).write_text("\n".join(lines).rstrip() + "\n")
+        with uninterrupted():
+            os.replace(tmp, path)
+    finally:
+        if os.path.exists(tmp):
+            os.unlink(tmp)
     return path

@@ -62,7 +62,7 @@ def test_failing_notebook_keeps_its_previous_results_and_the_run_goes_on(workboo
     err = capsys.readouterr().err
     assert "notebook bad failed in cell 3" in err and "ValueError: deliberate failure" in err
     assert "raise ValueError" in err  # the failing cell's source
-    assert not [p for p in out.iterdir() if p.name.startswith(".")], "no temporary folders left"
+    assert [p.name for p in out.iterdir() if p.name.startswith(".")] == [".gallopkit.lock"], "no temporary folders left"
 
 
 def test_success_replaces_the_previous_results(workbook, tmp_path):
@@ -117,3 +117,105 @@ def test_cli_run_writes_the_index_and_reproducible_artefacts(tmp_path, capsys):
     assert "![fig5_complex_modes: fig5_complex_modes.png](fig5_complex_modes/fig5_complex_modes.png)" in index
     summary = json.loads((a / "fig5_complex_modes" / "summary.json").read_text())
     assert summary["gallopkit_version"] == __version__
+
+
+# ---------------------------------------------------------------------------------------
+# Two runs into one folder; a folder that cannot be written
+RUNNER = """
+import sys
+from gallopkit import pipeline
+sys.exit(pipeline.run(params_file=sys.argv[1], output=sys.argv[2], notebooks_dir=sys.argv[3]))
+"""
+
+
+def test_concurrent_replaces_in_one_folder_stay_whole(tmp_path):
+    """The replace step under stress: many replaces of one results folder at once."""
+    from concurrent.futures import ThreadPoolExecutor
+
+    from gallopkit.dataset import folder_lock, temporary_folder
+
+    out = tmp_path / "results"
+    out.mkdir()
+
+    def replace_many(i):
+        for j in range(25):
+            tmp = temporary_folder(out, "study")
+            for name in ("a.txt", "b.txt"):
+                (tmp / name).write_text(f"{i}-{j}")
+            with folder_lock(out):
+                pipeline._replace(tmp, out / "study")
+
+    with ThreadPoolExecutor(6) as ex:
+        list(ex.map(replace_many, range(6)))  # re-raises any FileNotFoundError, ENOTEMPTY
+    assert sorted(p.name for p in out.iterdir()) == [".gallopkit.lock", "study"], "no stray .old or .tmp"
+    assert (out / "study" / "a.txt").read_text() == (out / "study" / "b.txt").read_text(), "one whole folder"
+
+
+def test_two_runs_into_one_folder_take_turns(workbook, tmp_path):
+    """Two runs at once into one folder, while a third holder has the lock: both wait
+    (their notebooks done, their results not yet in place), then both finish."""
+    import subprocess
+    import sys
+    import time
+
+    from gallopkit.dataset import folder_lock
+
+    (workbook / "bad.ipynb").unlink()
+    for k in range(2):
+        _notebook(workbook / f"good{k}.ipynb", GOOD)
+    out = tmp_path / "results"
+    out.mkdir()
+    with folder_lock(out):
+        procs = [subprocess.Popen([sys.executable, "-c", RUNNER, str(PAPER), str(out), str(workbook)],
+                                  stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True) for _ in range(2)]
+        deadline = time.monotonic() + 90
+        while len(list(out.glob(".good.gallopkit-*.tmp/result.txt"))) < 2 and time.monotonic() < deadline:
+            time.sleep(0.05)
+        time.sleep(0.5)
+        assert len(list(out.glob(".good.gallopkit-*.tmp/good.ipynb"))) == 2, "both ran their first notebook"
+        assert not (out / "good").exists() and all(p.poll() is None for p in procs), "and wait for the lock"
+    for p in procs:
+        _, err = p.communicate(timeout=120)
+        assert p.returncode == 0, err
+    assert sorted(p.name for p in out.iterdir()) == [".gallopkit.lock", "README.md", "good", "good0", "good1"]
+    for name in ("good", "good0", "good1"):
+        assert sorted(p.name for p in (out / name).iterdir()) == [f"{name}.ipynb", "result.txt", "summary.json"]
+
+
+def test_a_read_only_output_folder_fails_the_notebooks_not_the_run(workbook, tmp_path):
+    import os
+    import shutil
+    import subprocess
+    import sys
+
+    out = tmp_path / "results"
+    (out / "good").mkdir(parents=True)
+    (out / "good" / "result.txt").write_text("earlier results")
+    script = [sys.executable, "-c", RUNNER, str(PAPER), str(out), str(workbook)]
+    if os.geteuid() != 0:
+        for p in (out, out / "good"):
+            p.chmod(0o555)
+        cmd = script
+    elif shutil.which("unshare") and subprocess.run(["unshare", "-m", "true"], capture_output=True).returncode == 0:
+        # root writes anywhere: a read-only bind mount of the folder, in a mount namespace of its own
+        cmd = ["unshare", "-m", "sh", "-c", 'mount --bind "$1" "$1" && mount -o remount,bind,ro "$1" && shift && exec "$@"',
+               "sh", str(out), *script]
+    else:
+        pytest.skip("running as root without mount namespaces: no way to make a folder read-only")
+    try:
+        r = subprocess.run(cmd, capture_output=True, text=True, timeout=120)
+    finally:
+        for p in (out, out / "good"):
+            p.chmod(0o755)
+    assert r.returncode == 1, r.stderr
+    assert "Traceback" not in r.stderr
+    lines = r.stdout.splitlines()
+    assert "bad ..." in lines[0] and "FAILED" in lines[0] and "good ..." in lines[1] and "FAILED" in lines[1]
+    assert "0 of 2 notebooks ok" in lines[2] and "index NOT written" in lines[2]
+    err = r.stderr.splitlines()
+    assert len(err) == 3, r.stderr
+    assert err[0].startswith("gallopkit: error: notebook bad failed before any cell ran: ")
+    assert "Read-only file system" in err[1] or "Permission denied" in err[1]
+    assert "the index" in err[2] and "could not be written" in err[2]
+    assert (out / "good" / "result.txt").read_text() == "earlier results"
+    assert sorted(p.name for p in out.iterdir()) == ["good"]
