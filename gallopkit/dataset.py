@@ -28,7 +28,7 @@ import xarray as xr
 
 from ._blas import single_blas_thread
 from .params import CASES, ParameterError, Params, params_to_yaml
-from .system import assemble, critical_wind_speed, zero_wind_order, _track
+from .system import assemble, critical_wind_speed, zero_wind_match, zero_wind_order, _track
 
 __all__ = ["eigenvalues", "save", "open_dataset", "verify", "FileIntegrityError", "ForeignFileError",
            "PAPER_REFERENCE"]
@@ -53,10 +53,14 @@ def _track_grid(system, U: np.ndarray):
     full = grid if start_at_zero else np.concatenate([[0.0], grid])
     lam, V = np.linalg.eig(system.matrix(full))  # batched over speeds
     n = system.size
-    # at U = 0, S is diagonal: the eigenvector of coordinate i is e_i
-    i0 = np.argmax(np.abs(V[0]), axis=0)
-    order = np.empty(n, int)
-    order[i0] = np.arange(n)
+    # at U = 0, S is diagonal: the eigenvector of coordinate i is e_i (but for the 2x2 block
+    # of a near-defective pair, matched by eigenvalue)
+    if system.J is None:
+        i0 = np.argmax(np.abs(V[0]), axis=0)
+        order = np.empty(n, int)
+        order[i0] = np.arange(n)
+    else:
+        order = zero_wind_match(system, lam[0], V[0])
     lam[0], V[0] = lam[0][order], V[0][:, order]
     for k in range(1, full.size):
         p = _track(V[k - 1], V[k])
@@ -286,7 +290,6 @@ def verify(path, *, foreign: bool = False) -> str:
         attributes.
     """
     import json
-    import zlib  # noqa: F401 - _content_crc
 
     import h5py
 

@@ -23,8 +23,8 @@ from pathlib import Path
 import numpy as np
 import xarray as xr
 
-from .dataset import (FileIntegrityError, interruptible, interrupted, remove_stale, seal, temporary_beside,
-                      uninterrupted)
+from .dataset import (CHECKSUMS_ATTR, CRC_ATTR, FileIntegrityError, interruptible, interrupted, remove_stale, seal,
+                      temporary_beside, uninterrupted)
 from .params import ParameterError, Params, apply_overrides, parse_params, params_to_yaml
 from .params import check_sweep_points
 
@@ -252,12 +252,16 @@ def _run(params, vary, case, output, store, workers, scheduler, points_per_chunk
             _report_failures(ds.status.values, ds.failure_reason.values)
             return ds
         row = int(np.prod(shape[1:])) if len(shape) > 1 else 1
+        # a slab: two tasks a worker (the unit an interrupted sweep keeps), four in flight
         store.begin(slab_rows=max(1, (2 * n_workers * ppc) // row), n_rows=shape[0])
         _compute(client, vary, data, case, tuple(chunks), store, progress, row)
     finally:
         _close(client, cluster)
     _assemble(vary, attrs, store, output)
-    return xr.open_dataset(output, engine="h5netcdf")
+    ds = xr.open_dataset(output, engine="h5netcdf")  # lazily; HDF5 checks each chunk it reads
+    for key in (CHECKSUMS_ATTR, CRC_ATTR):
+        ds.attrs.pop(key, None)
+    return ds
 
 
 def _close(client, cluster) -> None:
@@ -462,9 +466,9 @@ class _Partial:
                 found[int(m[1])] = p
         return found
 
-    def _clear(self, keep_manifest: bool = False) -> None:
+    def _clear(self) -> None:
         for p in self.dir.iterdir():
-            if p.name == "lock" or (keep_manifest and p.name == "manifest.json"):
+            if p.name == "lock":
                 continue
             if p.is_dir() and not p.is_symlink():
                 shutil.rmtree(p)
@@ -563,14 +567,20 @@ def _slab_arrays(values) -> dict:
     return out
 
 
+#: Slabs in flight at a time.
+_IN_FLIGHT = 4
+
+
 def _compute(client, vary, data, case, chunks, store: _Partial, progress: bool, row: int) -> None:
     """Compute the slabs (along the first dimension) that the partial store lacks and store
-    each as it completes; two slabs are in flight at a time and each slab's graph is built
-    only when it is submitted, so the client holds no more than two slabs whatever the
-    size of the sweep. A stored slab that is damaged is computed again."""
-    bad = [k for k in list(store.done) if store.load(k) is None or
-           store.load(k)["critical_wind_speed"].shape[0] != store.slabs[k].stop - store.slabs[k].start]
-    for k in bad:
+    each as it completes; a few slabs (:data:`_IN_FLIGHT`) are in flight at a time and each
+    slab's graph is built only when it is submitted, so the client holds no more than those
+    whatever the size of the sweep. A stored slab that is damaged is computed again."""
+    def intact(k):
+        slab = store.load(k)
+        return slab is not None and slab["critical_wind_speed"].shape[0] == store.slabs[k].stop - store.slabs[k].start
+
+    for k in [k for k in store.done if not intact(k)]:
         print(f"gallopkit: slab {k} of {store.dir} is damaged; computing it again", file=sys.stderr, flush=True)
         store.done.pop(k)
     todo = [k for k in range(len(store.slabs)) if k not in store.done]
@@ -585,10 +595,10 @@ def _compute(client, vary, data, case, chunks, store: _Partial, progress: bool, 
         def submit(k):
             return client.compute([r.data for r in _lazy(vary, data, case, chunks, store.slabs[k])])
 
-        pending = [(todo[0], submit(todo[0]))] if todo else []
+        pending = [(k, submit(k)) for k in todo[: _IN_FLIGHT - 1]]
         for i in range(len(todo)):
-            if i + 1 < len(todo):
-                pending.append((todo[i + 1], submit(todo[i + 1])))
+            if i + _IN_FLIGHT - 1 < len(todo):
+                pending.append((todo[i + _IN_FLIGHT - 1], submit(todo[i + _IN_FLIGHT - 1])))
             k, futs = pending.pop(0)
             store.store(k, _slab_arrays([f.result() for f in futs]))
             if bar is not None:

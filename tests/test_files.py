@@ -110,6 +110,7 @@ def test_foreign_files_are_refused_unless_asked_for(tmp_path):
         open_dataset(tmp_path / "missing.nc")
 
 
+@pytest.mark.filterwarnings("ignore:You are writing invalid netcdf features")
 def test_a_file_gallopkit_wrote_before_checksums_is_read(ds, tmp_path):
     old = tmp_path / "old.nc"
     ds.to_netcdf(old, engine="h5netcdf", invalid_netcdf=True)  # as save() did before
