@@ -281,8 +281,14 @@ def exact_wavenumbers(a: float, eta: float, n_modes: int):
     are followed so that the lowest `n_modes` in frequency are complete.
     """
     _check_root_args(a, eta, n_modes)
-    theta, gamma = _roots(a, eta, n_modes + 4 + n_modes // 5, np.inf)
-    return theta[:n_modes], gamma
+    m = n_modes + 4 + n_modes // 5
+    for _ in range(4):
+        try:
+            theta, gamma = _roots(a, eta, m, np.inf)
+            return theta[:n_modes], gamma
+        except _Unpaired:  # the top branch met one that was not followed: follow more
+            m += 4
+    raise RootFindingError(f"the roots could not be paired at a branch point (d/L = {a}, eta = {eta})")
 
 
 def band_wavenumbers(a: float, eta: float, n_modes: int):
@@ -299,8 +305,9 @@ def band_wavenumbers(a: float, eta: float, n_modes: int):
 
     Returns
     -------
-    theta : complex ndarray, shape (n_modes,)
-        The band's oscillatory roots in frequency order (Re increasing).
+    theta : complex ndarray, shape (n_modes,) or (n_modes + 1,)
+        The band's oscillatory roots in frequency order (Re increasing); one more when the
+        N-th and the (N+1)-th are a close pair (:data:`PAIR_GAP`), which is kept whole.
     gamma_L : float or None
         The non-oscillatory root's :math:`\gamma L` when it lies in the band.
     edge : float
@@ -310,7 +317,11 @@ def band_wavenumbers(a: float, eta: float, n_modes: int):
     m = n_modes + 4 + n_modes // 5
     while True:
         # a branch beyond this modulus is outside the band of any of the first m roots
-        theta, gamma = _roots(a, eta, m, escape=(m + 2) * np.pi)
+        try:
+            theta, gamma = _roots(a, eta, m, escape=(m + 2) * np.pi)
+        except _Unpaired:
+            m += 4
+            continue
         by_mod = theta[np.argsort(np.abs(theta), kind="stable")]
         # complete when the band edge lies below where the untracked branches start (m pi);
         # near eta = 2 up to half the branches leave (all of the odd ones at d/L = 0.5)
@@ -321,7 +332,11 @@ def band_wavenumbers(a: float, eta: float, n_modes: int):
         if m > 4 * n_modes + 40:  # pragma: no cover - twice the branches always suffice
             raise RootFindingError(f"the band of {n_modes} modes could not be completed (d/L = {a}, eta = {eta})")
         m *= 2
-    band = _frequency_order(by_mod[:n_modes])
+    count = n_modes
+    if abs(by_mod[count] - by_mod[count - 1]) < PAIR_GAP:  # a close pair is kept whole
+        count += 1
+        edge = 0.5 * (abs(by_mod[count - 1]) + abs(by_mod[count]))
+    band = _frequency_order(by_mod[:count])
     if gamma is not None and gamma >= edge:
         gamma = None
     return band, gamma, float(edge)
@@ -341,13 +356,14 @@ def _roots(a, eta, m, escape):
 
     Branches that leave through `escape` (in modulus) are dropped; see :func:`_continue`.
     """
+    merged = np.zeros(m, dtype=bool)
     if eta == 0.0:
         theta = np.pi * np.arange(1, m + 1).astype(complex)
     elif eta <= 2.0:
         theta0 = np.pi * np.arange(1, m + 1).astype(complex)
         theta, escaped, stalled = _continue(theta0, 0.0, eta, a, "eta", escape=escape)
-        theta, escaped = _settle_stalled(theta, escaped, stalled, a, eta, escape)
-        theta = theta[~escaped]
+        theta, escaped, merged = _settle_stalled(theta, escaped, stalled, a, eta, escape)
+        theta, merged = theta[~escaped], merged[~escaped]
     else:
         s_t = 1.0 / eta
         s0 = min(s_t, 1e-9)
@@ -357,12 +373,18 @@ def _roots(a, eta, m, escape):
             theta = theta0
         else:
             theta, escaped, stalled = _continue(theta0, s0, s_t, a, "s", escape=escape)
-            theta, escaped = _settle_stalled(theta, escaped, stalled, a, eta, escape)
-            theta = theta[~escaped]
+            theta, escaped, merged = _settle_stalled(theta, escaped, stalled, a, eta, escape)
+            theta, merged = theta[~escaped], merged[~escaped]
     if eta > 0.0:  # eta = 0: the taut-string roots n pi are exact as they are
-        theta = _polish(theta, a, eta)
-    theta = _frequency_order(theta)
-    _check_distinct(theta, a, eta)
+        theta[~merged] = _polish(theta[~merged], a, eta)  # a merged pair is solved as one
+    order = _frequency_order_index(theta)
+    theta, merged = theta[order], merged[order]
+    if eta > 0.0:
+        for i in range(theta.size - 1):  # close pairs: solved together, well conditioned
+            if abs(theta[i + 1] - theta[i]) < PAIR_GAP and theta[i].imag > 0 and theta[i + 1].imag > 0:
+                theta[i], theta[i + 1] = _refine_pair(theta[i], theta[i + 1], a, eta)
+                merged[[i, i + 1]] = True
+    _check_distinct(theta[~merged], a, eta)
     gamma = non_oscillatory_wavenumber(a, eta) if eta > 2.0 else None
     return theta, gamma
 
@@ -377,19 +399,18 @@ def _settle_stalled(theta, escaped, stalled, a, eta, escape):
     asymptote :math:`E_s = 1 - 2/\eta` with Newton on :math:`F/E_s`, which stays well
     conditioned there. Any other stalled branch is two roots meeting (a branch point).
     """
+    merged = np.zeros(theta.size, dtype=bool)
     if not stalled.any():
-        return theta, escaped
+        return theta, escaped, merged
     theta, escaped = theta.copy(), escaped.copy()
     short = min(a, 1.0 - a)
+    meeting = []
     for j in np.flatnonzero(stalled):
         th = theta[j]
         localised = abs(eta - 2.0) < 1e-2 and np.exp(-2.0 * short * th.imag) < 1e-3
         if not localised:
-            raise RootFindingError(
-                f"two roots merge near theta = {th:.6g} (d/L = {a}, eta = {eta}): the damper sits at a "
-                "branch point where two modes coincide (a defective pair); the exact modal basis cannot "
-                "be formed there: change the coefficient or position slightly (relative 1e-6 suffices) "
-                "or use the finite-element solver")
+            meeting.append(j)
+            continue
         if eta == 2.0:
             escaped[j] = True  # the family lies at infinity at the matched impedance
             continue
@@ -399,7 +420,101 @@ def _settle_stalled(theta, escaped, stalled, a, eta, escape):
                                    f"(d/L = {a}, eta = {eta})")
         theta[j] = root
         escaped[j] = abs(root) > escape
-    return theta, escaped
+    # the others are two roots meeting at a branch point: solve the pair as one
+    while meeting:
+        j = meeting.pop(0)
+        k = min(meeting, key=lambda i: abs(theta[i] - theta[j]), default=None)
+        if (k is None or abs(theta[k] - theta[j]) > 1e-3 * max(1.0, abs(theta[j]))) and \
+                abs(theta[j]) > escape - 3.0 * np.pi:
+            escaped[j] = True  # its partner is an untracked branch: both lie beyond the band
+            continue
+        if k is None or abs(theta[k] - theta[j]) > 1e-3 * max(1.0, abs(theta[j])):
+            raise _Unpaired(
+                f"a root stalled near theta = {theta[j]:.6g} (d/L = {a}, eta = {eta}) without a partner "
+                "to merge with; the exact modes cannot be resolved here: use the finite-element solver")
+        meeting.remove(k)
+        centre = _double_root(0.5 * (theta[j] + theta[k]), a, eta)
+        theta[j], theta[k] = _refine_pair(centre[0], centre[1], a, eta)
+        merged[[j, k]] = True
+    return theta, escaped, merged
+
+
+def _exponentials(a, eta):
+    """F(theta) = sum_k A_k exp(i w_k theta): amplitudes and wave numbers (module docstring)."""
+    return (np.array([2.0 - eta, eta, eta, -(2.0 + eta)]),
+            np.array([0.0, 2.0 * a, 2.0 * (1.0 - a), 2.0]))
+
+
+def _cos_sqrt(x):
+    """cos(sqrt x) and its derivative in x, entire in x (no branch), for complex x."""
+    r = np.sqrt(x)
+    small = np.abs(x) < 1e-6
+    c = np.where(small, 1.0 - x / 2.0 + x * x / 24.0, np.cos(r))
+    with np.errstate(all="ignore"):
+        s = np.where(small, 1.0 - x / 6.0 + x * x / 120.0, np.sin(r) / r)
+    return c, -s / 2.0, s
+
+
+def _refine_pair(theta_i, theta_j, a, eta, max_iter=30):
+    r"""Two close roots solved together through their mean c and half-difference squared q.
+
+    With :math:`\theta = c \pm u`, :math:`q = u^2`, the mean and the divided difference of F
+    over the pair, :math:`G_1 = \sum_k A_k e^{iw_kc}\cos(w_k u)` and
+    :math:`G_2 = \sum_k A_k e^{iw_kc}\,i\sin(w_k u)/u`, are entire in (c, q) and their
+    Jacobian stays regular as the pair merges; Newton on them gives both roots to rounding,
+    where Newton on F alone loses accuracy as 1/|theta_i - theta_j| (docs: theory, branch points).
+    """
+    A, w = _exponentials(a, eta)
+    c = 0.5 * (theta_i + theta_j)
+    q = (0.5 * (theta_i - theta_j)) ** 2
+    for _ in range(max_iter):
+        ex = A * np.exp(1j * w * c)
+        cs, dcs, sn = _cos_sqrt(w * w * q)
+        # derivative of sin(sqrt x)/sqrt x in x: (cos - sinc)/(2x), series for small x
+        x = w * w * q
+        with np.errstate(all="ignore"):
+            dsn = np.where(np.abs(x) < 1e-6, -1.0 / 6.0 + x / 60.0, (cs - sn) / (2.0 * x))
+        G = np.array([np.sum(ex * cs), np.sum(ex * 1j * w * sn)])
+        Jm = np.array([[np.sum(1j * w * ex * cs), np.sum(ex * w * w * dcs)],
+                       [np.sum(-w * w * ex * sn), np.sum(ex * 1j * w * w * w * dsn)]])
+        step = np.linalg.solve(Jm, G)
+        c, q = c - step[0], q - step[1]
+        if abs(step[0]) <= 1e-15 * max(1.0, abs(c)) and abs(step[1]) <= 1e-15 * max(1.0, abs(c)) ** 2:
+            break
+    u = np.sqrt(q)
+    lo, hi = sorted([c - u, c + u], key=lambda t: (round(t.real, 12), t.imag))
+    return complex(lo), complex(hi)
+
+
+class _Unpaired(RootFindingError):
+    """A branch stalled at a branch point whose partner branch is not among those followed."""
+
+
+def _double_root(guess, a, eta, max_iter=50):
+    r"""The two roots next to a branch point, from its centre (F' = 0) and F there.
+
+    Near the centre :math:`\bar\theta` (where dF/dtheta = 0), F is about
+    :math:`F(\bar\theta) + F_2 u^2/2` with :math:`F_2` the second derivative there, so the
+    roots are :math:`\bar\theta \pm \sqrt{-2F/F_2}`: well conditioned, unlike Newton on
+    F at a double root.
+    """
+    th = complex(guess)
+    for _ in range(max_iter):
+        e1, e2, e = np.exp(2j * a * th), np.exp(2j * (1 - a) * th), np.exp(2j * th)
+        d1 = 2j * eta * (a * e1 + (1 - a) * e2) - 2j * (2 + eta) * e  # dF/dtheta
+        d2 = -4.0 * eta * (a * a * e1 + (1 - a) ** 2 * e2) + 4.0 * (2 + eta) * e  # its derivative
+        step = d1 / d2
+        th -= step
+        if abs(step) <= 1e-15 * max(1.0, abs(th)):
+            break
+    else:
+        raise RootFindingError(f"the branch point near theta = {guess:.6g} could not be located (d/L = {a}, eta = {eta})")
+    f = complex(frequency_equation(th, a, eta))
+    e1, e2, e = np.exp(2j * a * th), np.exp(2j * (1 - a) * th), np.exp(2j * th)
+    d2 = -4.0 * eta * (a * a * e1 + (1 - a) ** 2 * e2) + 4.0 * (2 + eta) * e
+    half = np.sqrt(-2.0 * f / d2)
+    lo, hi = sorted([th - half, th + half], key=lambda t: (round(t.real, 12), t.imag))
+    return lo, hi
 
 
 def _localised_root(theta_guess, a, eta, max_iter=60):
@@ -425,8 +540,12 @@ def _localised_root(theta_guess, a, eta, max_iter=60):
 
 def _frequency_order(theta):
     """Sort by frequency (Re theta); equal frequencies (to 1e-10) by damping (Im theta)."""
+    return theta[_frequency_order_index(theta)]
+
+
+def _frequency_order_index(theta):
     key = np.round(theta.real / np.pi, 10)
-    return theta[np.lexsort((theta.imag, key))]
+    return np.lexsort((theta.imag, key))
 
 
 def _polish(theta, a, eta):
@@ -544,6 +663,28 @@ def mode_shapes(zeta, theta, a, node=None):
     return phi
 
 
+def _pair_shapes(zeta, theta_i, theta_j, a):
+    r"""Mean and divided difference of the shapes of two close roots (docs: theory, branch points).
+
+    :math:`\varphi_s = (\varphi(\theta_i) + \varphi(\theta_j))/2`,
+    :math:`\varphi_d = (\varphi(\theta_i) - \varphi(\theta_j))/(\theta_i - \theta_j)`; as the
+    roots merge, :math:`\varphi_d \to \partial\varphi/\partial\theta` at the double root,
+    taken there by a Richardson-extrapolated central difference (error ~1e-12).
+    """
+    delta = theta_i - theta_j
+    pts = np.array([theta_i, theta_j])
+    if abs(delta) > 1e-5:
+        phi = mode_shapes(zeta, pts, a)
+        return 0.5 * (phi[:, 0] + phi[:, 1]), (phi[:, 0] - phi[:, 1]) / delta
+    mid = 0.5 * (theta_i + theta_j)
+    h = 1e-3
+    p = mode_shapes(zeta, mid + np.array([h, -h, h / 2, -h / 2, 0.0]), a)
+    d1 = (p[:, 0] - p[:, 1]) / (2 * h)
+    d2 = (p[:, 2] - p[:, 3]) / h
+    # the mean of the two shapes differs from the shape at the mean by O(delta^2) < 1e-10
+    return p[:, 4], (4.0 * d2 - d1) / 3.0
+
+
 @lru_cache(maxsize=8)
 def _gauss(n: int):
     x, w = _leggauss(n)
@@ -615,6 +756,7 @@ class Modes:
     theta: np.ndarray
     node_at_damper: np.ndarray
     structural_damping_ratio: float = 0.0
+    pairs: tuple = ()
     _cache: dict = field(default_factory=dict, repr=False, compare=False)
 
     # --- scalars --------------------------------------------------------------------
@@ -664,7 +806,15 @@ class Modes:
                 f"cable.structural_damping_ratio = {zs} makes a mode overdamped "
                 f"(damper damping ratio {np.max(-lam.real / w):.3f} + {zs} >= 1)")
         new = w * (-zeta + 1j * np.sqrt(np.clip(1.0 - zeta**2, 0.0, None)))
-        return np.where(self.oscillatory, new, lam)
+        new = np.where(self.oscillatory, new, lam)
+        for i, j in self.pairs:
+            # a near-defective pair moves as one: both by the shift of their mean (docs: theory)
+            mean = 0.5 * (lam[i] + lam[j])
+            wm = abs(mean)
+            zm = -mean.real / wm + zs
+            shift = wm * (-zm + 1j * math.sqrt(max(1.0 - zm * zm, 0.0))) - mean
+            new[i], new[j] = lam[i] + shift, lam[j] + shift
+        return new
 
     @property
     def angular_frequency(self) -> np.ndarray:
@@ -684,9 +834,55 @@ class Modes:
 
     # --- shapes and modal constants ------------------------------------------------
     def shape(self, z) -> np.ndarray:
-        """Mode shapes at positions z [m], shape (len(z), n_modes); unity at the damper."""
+        """Mode shapes at positions z [m], shape (len(z), n_modes); unity at the damper.
+
+        The columns (i, j) of a near-defective pair in :attr:`pairs` hold the mean of the two
+        shapes and their divided difference over theta (docs: theory, branch points), a
+        basis of the same two-dimensional subspace that stays independent as the pair merges.
+        """
         z = np.atleast_1d(np.asarray(z, dtype=float))
-        return mode_shapes(z / self.length, self.theta, self.position, self.node_at_damper)
+        zeta = z / self.length
+        phi = mode_shapes(zeta, self.theta, self.position, self.node_at_damper)
+        for i, j in self.pairs:
+            phi[:, i], phi[:, j] = _pair_shapes(zeta, self.theta[i], self.theta[j], self.position)
+        return phi
+
+    def state_matrix(self) -> np.ndarray:
+        r"""The modal state matrix J [1/s], shape (n_modes, n_modes): diag(:attr:`eigenvalue`)
+        with a block :math:`[[\bar\lambda, \kappa], [\kappa\Delta^2/4, \bar\lambda]]`,
+        :math:`\kappa = i c_s/L`, :math:`\Delta = \theta_i - \theta_j`, for each pair."""
+        lam = self.eigenvalue
+        J = np.diag(lam.astype(complex))
+        kappa = 1j * self.wave_speed / self.length
+        for i, j in self.pairs:
+            delta = self.theta[i] - self.theta[j]
+            mean = 0.5 * (lam[i] + lam[j])
+            J[i, i] = J[j, j] = mean
+            J[i, j] = kappa
+            J[j, i] = kappa * delta * delta / 4.0
+        return J
+
+    def gram_matrix(self, w: np.ndarray, phi: np.ndarray) -> np.ndarray:
+        r"""Modal constants as a matrix, :math:`M_{kl} = \int\psi_k^T\Gamma\psi_l dz` [kg/s]
+        (Eq. A.8, generalised), from quadrature weights `w` [m] and :meth:`shape` values `phi`.
+
+        Diagonal (:attr:`g`) but for a 2x2 block per pair, where the velocity shapes are
+        :math:`\varphi J`: :math:`M = J^T\Phi^T m \Phi + \Phi^T m\Phi J + c\,\varphi(d)\varphi(d)^T`.
+        """
+        I2 = w @ (phi * phi)
+        M = np.diag(self.modal_constant(I2))
+        if not self.pairs:
+            return M
+        J = self.state_matrix()
+        m, c, zs = self.mass_per_length, self.coefficient, self.structural_damping_ratio
+        pd = self.damper_value()
+        for i, j in self.pairs:
+            k = [i, j]
+            P = (w[:, None] * phi[:, k]).T @ phi[:, k]  # int phi_k phi_l dz
+            Jb = J[np.ix_(k, k)]
+            mean = abs(0.5 * (self.eigenvalue[i] + self.eigenvalue[j]))
+            M[np.ix_(k, k)] = m * (Jb.T @ P + P @ Jb) + c * np.outer(pd[k], pd[k]) + 2.0 * zs * mean * m * P
+        return M
 
     def quadrature(self, extra_breaks=()):
         """Quadrature nodes z [m] and weights [m] fine enough for these modes' products."""
@@ -703,10 +899,14 @@ class Modes:
         return self._cache["I2"]
 
     def damper_value(self) -> np.ndarray:
-        r""":math:`\varphi_n(d)`: 1, or 0 for a node at the damper (and without a damper)."""
+        r""":math:`\varphi_n(d)`: 1, or 0 for a node at the damper (and without a damper);
+        for a pair, 1 for the mean shape and 0 for the divided difference."""
         if self.position is None:
             return np.zeros(self.n_modes)
-        return np.where(self.node_at_damper, 0.0, 1.0)
+        v = np.where(self.node_at_damper, 0.0, 1.0)
+        for _, j in self.pairs:
+            v[j] = 0.0
+        return v
 
     @property
     def g(self) -> np.ndarray:
@@ -803,18 +1003,38 @@ def damper_modes(length: float, tension: float, mass_per_length: float, position
         node = np.zeros(n_modes, bool)
     else:
         theta, gamma, _ = band_wavenumbers(position, eta, n_modes)
-        n = np.arange(1, n_modes + 1)
+        n = np.arange(1, theta.size + 1)
         node = (theta.imag == 0.0) & (np.abs(np.sin(theta.real * position)) < 1e-8) & \
                (np.abs(np.sin(theta.real)) < 1e-8)
         if gamma is not None:
             theta = np.append(theta, 1j * gamma)
             n = np.append(n, 0)
             node = np.append(node, False)
+    pairs = _close_pairs(theta, node) if method == "exact" else ()
     modes = Modes(plane, length, tension, mass_per_length, position, float(coefficient), method, n,
-                  theta, node, structural_damping_ratio)
+                  theta, node, structural_damping_ratio, pairs)
     if method == "exact":
         _check_conditioning(modes)
     return modes
+
+
+#: Two roots closer than this (in theta = beta L) are carried as a pair (docs: theory).
+PAIR_GAP = 0.5
+
+
+def _close_pairs(theta, node) -> tuple:
+    """Index pairs (i, i + 1) of neighbouring roots (frequency order) closer than PAIR_GAP.
+
+    A mode with a node at the damper is never one of them: it is undamped and decoupled
+    from the damper exactly, whatever root lies next to it."""
+    pairs, i = [], 0
+    while i + 1 < theta.size:
+        if abs(theta[i + 1] - theta[i]) < PAIR_GAP and not (node[i] or node[i + 1]):
+            pairs.append((i, i + 1))
+            i += 2
+        else:
+            i += 1
+    return tuple(pairs)
 
 
 #: Smallest self-orthogonality ratio of an exact mode that the truncated expansion accepts.
@@ -835,7 +1055,14 @@ def self_orthogonality(modes: "Modes") -> np.ndarray:
     phi = modes.shape(z)
     scale = (np.abs(modes.eigenvalue) * modes.mass_per_length * (w @ np.abs(phi) ** 2)
              + modes.coefficient * modes.damper_value() ** 2)
-    return np.abs(modes.g) / scale
+    M = modes.gram_matrix(w, phi)
+    ratio = np.abs(np.diag(M)) / scale
+    for i, j in modes.pairs:
+        # a pair: the smallest singular value of its 2x2 block against the block's size
+        k = [i, j]
+        D = np.sqrt(scale[k])
+        ratio[k] = np.linalg.svd(M[np.ix_(k, k)] / np.outer(D, D), compute_uv=False).min()
+    return ratio
 
 
 def _check_conditioning(modes: "Modes") -> None:

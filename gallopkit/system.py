@@ -73,6 +73,8 @@ class Coordinates:
     eigenvalue: np.ndarray
     g: np.ndarray
     blocks: list = field(default_factory=list)  # (basis, mode_mask, conjugate, slice)
+    state: np.ndarray | None = None  # J, when a basis carries a near-defective pair (else diag(eigenvalue))
+    gram: np.ndarray | None = None   # M, likewise (else diag(g))
 
     @property
     def size(self) -> int:
@@ -132,8 +134,19 @@ def _coordinates(blocks, g_of) -> Coordinates:
         g.append(np.conj(g_b) if c else g_b)
         out.append((b, mask, c, slice(start, start + k)))
         start += k
-    return Coordinates(np.array(plane), np.concatenate(n), np.array(conj, bool), np.concatenate(lam),
-                       np.concatenate(g), out)
+    co = Coordinates(np.array(plane), np.concatenate(n), np.array(conj, bool), np.concatenate(lam),
+                     np.concatenate(g), out)
+    if any(getattr(b, "pairs", ()) for b, _, _ in blocks):
+        co.state, co.gram = np.diag(co.eigenvalue), np.diag(co.g)
+        for b, mask, c, sl in out:
+            for i, j in getattr(b, "pairs", ()):
+                if not (mask[i] and mask[j]):  # pragma: no cover - pairs are oscillatory, kept together
+                    raise ValueError("a near-defective pair of modes was split by a case's coordinates")
+            k = np.arange(sl.start, sl.stop)
+            Jb, Mb = b.state_matrix()[np.ix_(mask, mask)], g_of(b, matrix=True)[np.ix_(mask, mask)]
+            co.state[np.ix_(k, k)] = np.conj(Jb) if c else Jb
+            co.gram[np.ix_(k, k)] = np.conj(Mb) if c else Mb
+    return co
 
 
 @dataclass
@@ -160,6 +173,7 @@ class GallopingSystem:
     params: Params = field(repr=False)
     shape_norms: np.ndarray = field(default=None, repr=False)  # int |phi_k|^2 dz per coordinate [m]
     B: np.ndarray | None = field(default=None, repr=False)  # G^-1 Phi_hat [1/(m/s)] (derivative form)
+    J: np.ndarray | None = field(default=None, repr=False)  # state matrix with pair blocks (else diag Lambda)
 
     @property
     def size(self) -> int:
@@ -172,18 +186,24 @@ class GallopingSystem:
 
     @property
     def first_order(self) -> np.ndarray:
-        """dS/dU at U = 0 [1/m]: A - B Lambda (both forms give -G^-1 Phi_hat Lambda there)."""
-        return self.A if self.B is None else self.A - self.B * self.Lambda[None, :]
+        """dS/dU at U = 0 [1/m]: A - B J (both forms give -G^-1 Phi_hat J there)."""
+        if self.B is None:
+            return self.A
+        return self.A - (self.B @ self.J if self.J is not None else self.B * self.Lambda[None, :])
 
     def matrix(self, wind_speed) -> np.ndarray:
         r"""S at reference wind speed(s) U_e [m/s]: shape (n, n), or (len(U), n, n) for an array.
 
-        :math:`S = (I + U_e B)^{-1}(\Lambda + U_e A)`; B is absent in the velocity form.
+        :math:`S = (I + U_e B)^{-1}(J + U_e A)`, J = diag(Lambda) but for the blocks of
+        near-defective pairs; B is absent in the velocity form.
         """
         U = np.asarray(wind_speed, dtype=float)
         S = U[..., None, None] * self.A
         idx = np.arange(self.size)
-        S[..., idx, idx] += self.Lambda
+        if self.J is None:
+            S[..., idx, idx] += self.Lambda
+        else:
+            S = S + self.J
         if self.B is None:
             return S
         Mx = U[..., None, None] * self.B
@@ -263,7 +283,11 @@ def assemble(params: Params, case: str, n_modes: int | None = None, method: str 
     z, wq = zeta * L, wq * L
     phi_of = {id(b): b.shape(z) for b in bases}
     I2 = {id(b): wq @ (phi_of[id(b)] ** 2) for b in bases}
-    co = _coordinates(blocks, lambda b: b.modal_constant(I2[id(b)]))
+
+    def g_of(b, matrix=False):
+        return b.gram_matrix(wq, phi_of[id(b)]) if matrix else b.modal_constant(I2[id(b)])
+
+    co = _coordinates(blocks, g_of)
     W = _aero_weights(params, z, wq)
     shapes = np.empty((z.size, co.size), dtype=complex)
     norms = np.empty(co.size)
@@ -287,7 +311,13 @@ def assemble(params: Params, case: str, n_modes: int | None = None, method: str 
     if case in ("2.ii", "2.iii"):
         Phi[co.n[:, None] != co.n[None, :]] = 0.0  # modal coupling neglected: pairs k separately
     Lam = co.eigenvalue
-    if case == "full" and all(b.method in ("exact", "string") for b in bases):
+    derivative = case == "full" and all(b.method in ("exact", "string") for b in bases)
+    if co.gram is not None:  # a near-defective pair: J and M have 2x2 blocks (docs: theory)
+        GinvPhi = np.linalg.solve(co.gram, Phi)
+        if derivative:
+            return GallopingSystem(case, co, Lam, np.zeros_like(Phi), Phi, params, norms, GinvPhi, co.state)
+        return GallopingSystem(case, co, Lam, -GinvPhi @ co.state, Phi, params, norms, None, co.state)
+    if derivative:
         # every coordinate of a complete exact basis: the derivative form (docs: theory,
         # truncation of the modal velocity) keeps the quasi-static share of the modes left out
         B = Phi / co.g[:, None]
@@ -361,6 +391,24 @@ def _eig_with_slopes(system: GallopingSystem, U: float):
     return lam, V, system.slopes(U, lam, V)
 
 
+def zero_wind_match(system: GallopingSystem, lam: np.ndarray, V: np.ndarray) -> np.ndarray:
+    """Permutation p with lam[p][i] the zero-wind eigenvalue of coordinate i (system.Lambda).
+
+    S(0) is diagonal but for the 2x2 blocks of near-defective pairs, whose two eigenvectors
+    both lean on the pair's first coordinate: match by eigenvalue, ties (equal eigenvalues of
+    the two planes) by eigenvector weight.
+    """
+    from scipy.optimize import linear_sum_assignment
+
+    if system.J is None:
+        return np.arange(system.size)
+    scale = np.abs(system.Lambda).max()
+    weight = np.abs(V) / np.linalg.norm(V, axis=0)
+    cost = 1e6 * np.abs(system.Lambda[:, None] - lam[None, :]) / scale + (1.0 - weight)
+    _, cols = linear_sum_assignment(cost)
+    return cols
+
+
 def _track(V_prev: np.ndarray, V_new: np.ndarray) -> np.ndarray:
     """Permutation p so that column p[i] of V_new continues column i of V_prev (eigenvector overlap)."""
     from scipy.optimize import linear_sum_assignment
@@ -431,6 +479,8 @@ def critical_wind_speed(params: Params, case: str, *, n_modes: int | None = None
 
     h_max = stop / 4.0
     lam, V, slopes = _eig_with_slopes(sysm, 0.0)
+    p0 = zero_wind_match(sysm, lam, V)
+    lam, V, slopes = lam[p0], V[:, p0], slopes[p0]
     evals += 1
     labels = number_of.copy()  # labels[i]: system mode number of eigenvalue i
     U = 0.0

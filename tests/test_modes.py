@@ -34,22 +34,30 @@ def modes(a, eta, n, method="exact"):
 
 
 def biorthogonality(md):
-    """max |∫ψ_j^T Γ ψ_k dz - g_k δ_jk| / sqrt|g_j g_k| over the basis and its conjugates
-    (Eq. A.8: m(λ_j + λ_k)∫φ_jφ_k dz + c φ_j(d)φ_k(d))."""
+    """max |∫ψ_j^T Γ ψ_k dz - M_jk| / sqrt|M_jj M_kk| over the basis and its conjugates
+    (Eq. A.8: m∫(v_j φ_k + φ_j v_k) dz + c φ_j(d)φ_k(d), v the velocity shapes): M is diagonal
+    (g_k), but for the 2x2 block of a near-defective pair (md.pairs), where v = φ J."""
     z, w = md.quadrature()
     phi = md.shape(z)
-    lam = md.eigenvalue
-    g = md.g
+    J = md.state_matrix()
+    Mb = md.gram_matrix(w, phi)
     osc = md.oscillatory
     # the full basis: every mode and the conjugate of each oscillatory one
     P = np.concatenate([phi, np.conj(phi[:, osc])], axis=1)
-    lam_all = np.concatenate([lam, np.conj(lam[osc])])
-    g_all = np.concatenate([g, np.conj(g[osc])])
+    n, k = phi.shape[1], int(osc.sum())
+    J_all = np.zeros((n + k, n + k), complex)
+    J_all[:n, :n], J_all[n:, n:] = J, np.conj(J[np.ix_(osc, osc)])
+    M_all = np.zeros_like(J_all)
+    M_all[:n, :n], M_all[n:, n:] = Mb, np.conj(Mb[np.ix_(osc, osc)])
+    V = P @ J_all
     pd = md.damper_value()
     pd_all = np.concatenate([pd, pd[osc]])
-    G = M * (lam_all[:, None] + lam_all[None, :]) * (P.T @ (w[:, None] * P)) + md.coefficient * np.outer(pd_all, pd_all)
-    scale = np.sqrt(np.abs(np.outer(g_all, g_all)))
-    return np.max(np.abs(G - np.diag(g_all)) / scale), G
+    G = M * (V.T @ (w[:, None] * P) + P.T @ (w[:, None] * V)) + md.coefficient * np.outer(pd_all, pd_all)
+    # the size of each coordinate's terms (a pair's mean shape is nearly self-orthogonal, so
+    # its own M_kk is no scale)
+    size = np.abs(np.diag(J_all)) * M * (w @ np.abs(P) ** 2) + md.coefficient * pd_all**2
+    scale = np.sqrt(np.outer(size, size))
+    return np.max(np.abs(G - M_all) / scale), G
 
 
 def test_zero_coefficient_is_the_taut_string():
@@ -271,10 +279,29 @@ def test_asymptotic_formula_eq13():
     np.testing.assert_allclose(th, np.arange(1, 4) * np.pi * (1 + a * 1j * k / (1 + 1j * k)))
 
 
-def test_branch_point_is_a_clear_error():
-    """a = 1/3, η = √3: two roots coincide at θ = 1.5π + 0.629πi (a defective pair)."""
-    with pytest.raises(RootFindingError, match="branch point where two modes coincide"):
-        exact_wavenumbers(1 / 3, math.sqrt(3), 5)
+def test_branch_point_double_root():
+    """a = 1/3, η = √3: two roots coincide at θ = 1.5π + 0.629πi (a defective pair). The
+    pair is found from its centre (F' = 0) as a double root, and every root is a root."""
+    theta, _ = exact_wavenumbers(1 / 3, math.sqrt(3), 5)
+    assert abs(theta[0] - theta[1]) < 1e-6
+    assert theta[0] == pytest.approx(1.5 * math.pi + 0.6288 * math.pi * 1j, abs=2e-4)
+    assert np.max(np.abs(frequency_equation(theta, 1 / 3, math.sqrt(3)))) < 1e-12
+
+
+@pytest.mark.parametrize("rel", [1e-2, 1e-4, 1e-7, 0.0, -1e-7, -1e-4])
+def test_pair_basis_through_the_branch_point(rel):
+    """Near and at the branch point the pair is carried by the mean and divided difference of
+    its shapes (J, M with a 2x2 block): bi-orthogonal to 1e-10, well conditioned, and J has
+    the pair's two eigenvalues."""
+    eta = math.sqrt(3) * (1 + rel)
+    md = modes(1 / 3, eta, 8)
+    assert (md.pairs != ()) == (abs(rel) < 1e-3)
+    err, _ = biorthogonality(md)
+    assert err < 1e-10
+    assert self_orthogonality(md).min() > 2 * SELF_ORTHOGONALITY_MIN
+    ev = np.linalg.eigvals(md.state_matrix())
+    lam = md.eigenvalue
+    assert max(np.min(np.abs(ev - x)) for x in lam) < 1e-8 * np.abs(lam).max()
 
 
 def _unguarded_ratio(a, eta, n):
