@@ -160,9 +160,19 @@ class GallopingSystem:
     Lambda : complex ndarray, shape (n,)
         Diagonal of :math:`\Lambda` [1/s].
     A : complex ndarray, shape (n, n)
-        :math:`-G^{-1}\hat\Phi\Lambda` [1/m] (per unit reference wind speed).
+        :math:`-G^{-1}\hat\Phi\Lambda` [1/m] (per unit reference wind speed) in the velocity
+        form of Eq. (26); zero in the derivative form.
     Phi_hat : complex ndarray, shape (n, n)
         :math:`\hat\Phi = \Phi_a/U_e` [kg/m].
+    B : complex ndarray, shape (n, n), or None
+        :math:`G^{-1}\hat\Phi` [1/m] in the derivative form (case ``full`` with exact modes),
+        where the modal velocity is the time derivative of the truncated displacement
+        expansion and :math:`S = (I + U_e B)^{-1}\Lambda` (docs: theory, truncation of the
+        modal velocity); None in the velocity form.
+    J : complex ndarray, shape (n, n), or None
+        The modal state matrix when a basis carries a near-defective pair (2x2 blocks, see
+        :meth:`gallopkit.modes.Modes.state_matrix`), standing for diag(Lambda); G is then
+        the Gram matrix with the same blocks. None otherwise.
     """
 
     case: str
@@ -204,7 +214,7 @@ class GallopingSystem:
             S[..., idx, idx] += self.Lambda
         else:
             S = S + self.J
-        if self.B is None:
+        if self.B is None or not U.any():
             return S
         Mx = U[..., None, None] * self.B
         Mx[..., idx, idx] += 1.0
@@ -212,14 +222,14 @@ class GallopingSystem:
 
     def slopes(self, wind_speed: float, lam: np.ndarray, V: np.ndarray) -> np.ndarray:
         """First-order sensitivities d(lambda_i)/dU of the eigenpairs (lam, V) of S(U) [1/m]."""
-        W = np.linalg.inv(V)  # rows: left eigenvectors normalised to W V = I
-        if self.B is None:
-            return np.einsum("ij,ji->i", W @ self.A, V)
-        # S v = mu v  <=>  (Lambda + U A) v = mu (I + U B) v:  dmu/dU = w (I+UB)^-1 (A - mu B) v
+        if self.B is None:  # d(lambda_i)/dU = (V^-1 A V)_ii
+            return np.einsum("ij,ji->i", np.linalg.solve(V, self.A), V)
+        # derivative form (A = 0): S v = mu v <=> J v = mu (I + U B) v, so with the left
+        # eigenvectors V^-1, d(mu_i)/dU = -mu_i (V^-1 (I + U B)^-1 B V)_ii
         Mx = float(wind_speed) * self.B
         Mx[np.diag_indices(self.size)] += 1.0
-        WM = np.linalg.solve(Mx.T, W.T).T
-        return np.einsum("ij,ji->i", WM @ self.A, V) - lam * np.einsum("ij,ji->i", WM @ self.B, V)
+        X = np.linalg.solve(Mx, self.B @ V)
+        return -lam * np.diagonal(np.linalg.solve(V, X))
 
     def eigvals(self, wind_speed) -> np.ndarray:
         """System eigenvalues [1/s] at U_e (batched over an array of speeds)."""
