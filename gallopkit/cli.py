@@ -162,9 +162,13 @@ def _cmd_sweep(args):
     ds = sweep(params, vary, case=args.case, output=args.output, workers=args.workers, scheduler=args.scheduler,
                progress=not args.no_progress, resume=args.resume)
     crit = ds.critical_wind_speed
-    print(f"wrote {args.output}: {dict(ds.sizes)}; critical U(z_e) from {float(crit.min()):.2f} to "
-          f"{float(crit.max()):.2f} m/s, {int(crit.isnull().sum())} point(s) stable up to "
-          f"{params.analysis.wind_speed.stop} m/s")
+    ok = ds.status == 0
+    failed = int((~ok).sum())
+    answered = crit.where(ok)
+    span = (f"critical U(z_e) from {float(answered.min()):.2f} to {float(answered.max()):.2f} m/s"
+            if bool(answered.notnull().any()) else "no critical speed below the search limit")
+    print(f"wrote {args.output}: {dict(ds.sizes)}; {span}, {int((ok & crit.isnull()).sum())} point(s) stable "
+          f"up to {params.analysis.wind_speed.stop} m/s, {failed} point(s) failed (status 1, failure_reason)")
     ds.close()
     return 0
 

@@ -84,6 +84,8 @@ def test_cli_sweep(tmp_path, cluster):
                            capture_output=True, text=True)
     assert clash.returncode == 0, clash.stderr
     assert "1 of 4 point(s) failed" in clash.stderr and "Traceback" not in clash.stderr
+    # the summary counts the failed point as failed, not as stable
+    assert ", 1 point(s) failed" in clash.stdout and " 0 point(s) stable" in clash.stdout
 
 
 def test_a_second_sweep_into_the_same_file_is_refused(tmp_path):
