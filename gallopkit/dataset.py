@@ -27,7 +27,7 @@ import numpy as np
 import xarray as xr
 
 from ._blas import single_blas_thread
-from .params import CASES, ParameterError, Params, params_to_yaml
+from .params import CASES, MAX_WIND_SPEEDS, ParameterError, Params, params_to_yaml
 from .system import assemble, critical_wind_speed, zero_wind_match, zero_wind_order, _track
 
 __all__ = ["eigenvalues", "save", "open_dataset", "verify", "FileIntegrityError", "ForeignFileError",
@@ -103,8 +103,8 @@ def eigenvalues(params: Params, cases=None, wind_speed=None) -> xr.Dataset:
         if c not in CASES:
             raise ParameterError(f"case = {c!r}: allowed are {', '.join(CASES)}")
     U = params.analysis.wind_speed.values() if wind_speed is None else np.asarray(wind_speed, dtype=float)
-    if U.ndim != 1 or U.size == 0:
-        raise ParameterError(f"wind_speed must be a non-empty 1-D array of speeds, got shape {U.shape}")
+    if U.ndim != 1 or not 0 < U.size <= MAX_WIND_SPEEDS:
+        raise ParameterError(f"wind_speed must be a 1-D array of 1 to {MAX_WIND_SPEEDS} speeds, got shape {U.shape}")
     if not np.all(np.isfinite(U)) or (U < 0).any() or (np.diff(U) <= 0).any():
         raise ParameterError("wind_speed must be finite, >= 0 and strictly increasing [m/s]")
     systems = {c: assemble(params, c) for c in cases}

@@ -95,7 +95,7 @@ from scipy.sparse.linalg import LinearOperator, eigs, splu
 from . import aero, wind
 from .modes import damper_coefficient
 from ._blas import single_blas_thread
-from .params import Params, params_to_yaml, with_overrides
+from .params import MAX_FE_ELEMENTS, ParameterError, Params, params_to_yaml, with_overrides
 from .system import CriticalSpeed, critical_wind_speed
 
 __all__ = [
@@ -186,10 +186,11 @@ def segment_counts(params: Params, elements: int) -> tuple[np.ndarray, np.ndarra
     L = params.cable.length
     table = params.aerodynamics.along_cable or ()
     breaks = np.array(sorted({0.0, L, *[d.position * L for d in params.dampers], *[r.z_over_L * L for r in table]}))
-    if not isinstance(elements, (int, np.integer)) or isinstance(elements, bool) or elements < breaks.size - 1:
-        raise ValueError(
-            f"elements = {elements!r}: allowed is an integer >= {breaks.size - 1} "
-            "(at least one element between consecutive breakpoints: ends, dampers, table stations)")
+    if (not isinstance(elements, (int, np.integer)) or isinstance(elements, bool)
+            or not breaks.size - 1 <= elements <= MAX_FE_ELEMENTS):
+        raise ParameterError(
+            f"elements = {elements!r}: allowed is an integer from {breaks.size - 1} "
+            f"(one element between consecutive breakpoints: ends, dampers, table stations) to {MAX_FE_ELEMENTS}")
     counts = np.maximum(1, np.rint(elements * np.diff(breaks) / L)).astype(int)
     return breaks, counts
 

@@ -284,9 +284,9 @@ def critical_speed_table(ds: xr.Dataset, reference: Mapping[str, float] | None =
 
 def _recorded_params(ds: xr.Dataset) -> dict:
     """The parameters recorded in a dataset's attrs (as written by params_to_yaml)."""
-    import yaml
+    from .params import _yaml_load
 
-    return yaml.safe_load(ds.attrs["params"])
+    return _yaml_load(ds.attrs["params"])  # YAML 1.2, as it was written
 
 
 def system_modes_table(ds: xr.Dataset, case: str, n_system_modes: int = 20):

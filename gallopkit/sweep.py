@@ -106,6 +106,7 @@ def _check_vary(params: Params, vary: Mapping, case: str) -> dict:
 
     if not vary:
         raise ParameterError("vary: give at least one KEY with its values")
+    check_sweep_points({key: np.size(vals) for key, vals in vary.items()})  # before anything is built
     data = params.model_dump(mode="json")
     out = {}
     for key, vals in vary.items():

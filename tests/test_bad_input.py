@@ -448,3 +448,21 @@ def test_params_files_still_load_and_round_trip():
     assert yaml.safe_load(text)["name"] == "1e5" and yaml.safe_load(text)["description"] == "yes"
     assert _yaml_load(text)["name"] == "1e5" and _yaml_load(text)["aerodynamics"]["source"] == "010"
     assert isinstance(load_params(PAPER), Params)
+
+
+def test_python_api_size_limits(paper):
+    """The Python entry points bound their sizes as the command line does (no MemoryError)."""
+    import numpy as np
+
+    from gallopkit import eigenvalues
+    from gallopkit.sweep import sweep
+    from gallopkit.fe import critical_wind_speed_fe
+    from gallopkit.params import MAX_FE_ELEMENTS, MAX_SWEEP_POINTS, MAX_WIND_SPEEDS
+
+    with pytest.raises(ParameterError, match=f"elements = {10**7}: .* to {MAX_FE_ELEMENTS}"):
+        critical_wind_speed_fe(paper, elements=10**7)
+    with pytest.raises(ParameterError, match=f"at most {MAX_SWEEP_POINTS}"):
+        sweep(paper, {"dampers.0.position": np.linspace(0.01, 0.2, 2000),
+                      "dampers.0.coefficient": np.linspace(1e5, 1e6, 1000)})
+    with pytest.raises(ParameterError, match=f"1 to {MAX_WIND_SPEEDS} speeds"):
+        eigenvalues(paper, cases=["1.i"], wind_speed=np.arange(MAX_WIND_SPEEDS + 1, dtype=float))

@@ -239,7 +239,7 @@ def test_cli_modes_json_lists_30_and_the_real_mode():
 def test_bad_wind_speed_input():
     with pytest.raises(ParameterError, match="wind_speed must be finite, >= 0 and strictly increasing"):
         gallopkit.eigenvalues(load(), cases=["1.i"], wind_speed=[0.0, -1.0])
-    with pytest.raises(ParameterError, match="non-empty"):
+    with pytest.raises(ParameterError, match="1-D array of 1 to"):
         gallopkit.eigenvalues(load(), cases=["1.i"], wind_speed=[])
     with pytest.raises(ParameterError, match="case = '9.z'"):
         gallopkit.eigenvalues(load(), cases=["9.z"])
