@@ -32,7 +32,7 @@ References
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 from functools import lru_cache
@@ -1010,16 +1010,23 @@ def damper_modes(length: float, tension: float, mass_per_length: float, position
             theta = np.append(theta, 1j * gamma)
             n = np.append(n, 0)
             node = np.append(node, False)
-    pairs = _close_pairs(theta, node) if method == "exact" else ()
     modes = Modes(plane, length, tension, mass_per_length, position, float(coefficient), method, n,
-                  theta, node, structural_damping_ratio, pairs)
+                  theta, node, structural_damping_ratio)
     if method == "exact":
-        _check_conditioning(modes)
+        ratio = self_orthogonality(modes)
+        # two close roots that are nearly self-orthogonal are a pair near a branch point
+        pairs = tuple(p for p in _close_pairs(theta, node) if ratio[list(p)].min() < PAIR_RATIO)
+        if pairs:
+            modes = replace(modes, pairs=pairs, _cache={})
+            ratio = self_orthogonality(modes)
+        _check_conditioning(modes, ratio)
     return modes
 
 
-#: Two roots closer than this (in theta = beta L) are carried as a pair (docs: theory).
+#: Two roots closer than this (in theta = beta L), one of them less self-orthogonal than
+#: PAIR_RATIO, are carried as a pair (docs: theory, branch points).
 PAIR_GAP = 0.5
+PAIR_RATIO = 0.2
 
 
 def _close_pairs(theta, node) -> tuple:
@@ -1065,8 +1072,7 @@ def self_orthogonality(modes: "Modes") -> np.ndarray:
     return ratio
 
 
-def _check_conditioning(modes: "Modes") -> None:
-    ratio = self_orthogonality(modes)
+def _check_conditioning(modes: "Modes", ratio: np.ndarray) -> None:
     k = int(np.argmin(ratio))
     if ratio[k] < SELF_ORTHOGONALITY_MIN:
         raise RootFindingError(

@@ -96,3 +96,18 @@ def test_paper_cable_is_continuous_through_eta_two():
     assert None not in speeds.values()
     mid = speeds[2.0]
     assert abs(speeds[2.0 - 1e-7] - mid) < 1e-6 * mid and abs(speeds[2.0 + 1e-7] - mid) < 1e-6 * mid
+
+
+def test_close_roots_that_are_not_a_defective_pair():
+    """d/L = 0.111304, η = 21.65: the short-segment root π/a = 28.23 + 0.47i lies next to the
+    barely damped mode 9 (9 d/L = 1.0017, a near-node at the damper), |Δθ| = 0.47. Both
+    modes are well conditioned on their own (self-orthogonality 1.9 and 2.0); carried as a
+    divided-difference pair their block would not be (0.005), so they stay separate. FE
+    (mode 9 at 0.349070 m/s) agrees to 3e-7."""
+    p = _params(0.111304, 21.6543)
+    r = gallopkit.critical_wind_speed(p, "full")
+    ref = critical_wind_speed_fe(p)
+    assert r.structural_mode == ref.structural_mode == 9
+    assert abs(r.speed - ref.speed) <= 1e-5 * ref.speed
+    md = gallopkit.cable_modes(p, "y")
+    assert md.pairs == ()
