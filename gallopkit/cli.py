@@ -122,6 +122,8 @@ def _cmd_critical(args):
             print(f"{c:<7} {name:<45} stable up to {r['searched_up_to']} m/s")
             continue
         flag = "  (quasi-steady doubtful: low reduced velocity)" if r["quasi_steady_doubtful"] else ""
+        if r.get("truncation_doubtful"):
+            flag += "  (top of the band: check with more modes or --solver fe)"
         print(f"{c:<7} {name:<45} {r['critical_wind_speed']:9.3f}  system mode {r['mode']}, "
               f"{r['plane']}-plane n = {r['structural_mode']}, f = {r['frequency']:.4f} Hz, "
               f"U/(f b) = {r['reduced_velocity']:.0f}{flag}{_fe_note(r)}")

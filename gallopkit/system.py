@@ -361,6 +361,10 @@ class CriticalSpeed:
         Upper end of the search [m/s].
     quasi_steady_doubtful : bool
         reduced_velocity below ``analysis.reduced_velocity_threshold``.
+    truncation_doubtful : bool
+        The mode that gallops is one of the top two of its plane's band: it couples to
+        modes the expansion leaves out, and its speed can be far from the full-order answer
+        (README, limits); rerun with more modes or with the FE solver.
     """
 
     case: str
@@ -373,6 +377,7 @@ class CriticalSpeed:
     searched_up_to: float
     quasi_steady_doubtful: bool = False
     evaluations: int = 0
+    truncation_doubtful: bool = False
 
     def as_dict(self) -> dict:
         return {
@@ -383,6 +388,7 @@ class CriticalSpeed:
             "frequency": self.frequency,
             "reduced_velocity": self.reduced_velocity,
             "quasi_steady_doubtful": self.quasi_steady_doubtful,
+            "truncation_doubtful": self.truncation_doubtful,
             "searched_up_to": self.searched_up_to,
         }
 
@@ -460,8 +466,12 @@ def critical_wind_speed(params: Params, case: str, *, n_modes: int | None = None
         f = float(abs(lam[i].imag) / (2 * math.pi))
         rv = float(U / (f * b)) if (U is not None and f > 0) else None
         doubtful = rv is not None and rv < thresh
-        return CriticalSpeed(case, U, int(label), int(sysm.coords.n[k]), plane, f, rv, stop,
-                             bool(doubtful or (U == 0.0)), evals)
+        n_k = int(sysm.coords.n[k])
+        top = int(sysm.coords.n[sysm.coords.plane == sysm.coords.plane[k]].max())
+        # a top-of-band mode couples to the modes left out (no coupling between pairs in 2.ii, 2.iii)
+        truncated = case not in ("2.ii", "2.iii") and n_k > top - 2 and top > 2
+        return CriticalSpeed(case, U, int(label), n_k, plane, f, rv, stop,
+                             bool(doubtful or (U == 0.0)), evals, bool(truncated))
 
     # U = 0: S = Lambda is diagonal. Undamped coordinates (Re lambda = 0) gallop at once if
     # the wind drives them; their slopes are the eigenvalues of A on the degenerate group.

@@ -8,7 +8,7 @@ import pytest
 import xarray as xr
 
 import gallopkit
-from gallopkit.params import ParameterError
+from gallopkit.params import ParameterError, with_overrides
 from gallopkit.system import assemble, closed_form_case2, critical_wind_speed
 from gallopkit import aero
 
@@ -287,3 +287,17 @@ def test_eigenvalue_slopes_are_derivatives(paper, case, method):
     # at U = 0 both forms start with the slope matrix -G^-1 Phi_hat Lambda
     A0 = -(sysm.Phi_hat / sysm.coords.g[:, None]) * sysm.Lambda[None, :]
     np.testing.assert_allclose(sysm.first_order, A0, rtol=1e-12, atol=1e-15)
+
+
+def test_top_of_the_band_is_flagged(paper):
+    """d/L = 0.09, c = 6.31e5 N s/m, exact modes: y-mode 10 gallops first. With N = 10 it is
+    the top of the band and comes out at 12.11 m/s; with N = 12, 14, 20 (and FE) 10.50 m/s.
+    The N = 10 answer must carry the flag; the converged one and the paper's must not."""
+    over = {"analysis.modal_method": "exact", "dampers.0.position": 0.09, "dampers.0.coefficient": 630957.3445}
+    r10 = critical_wind_speed(with_overrides(paper, over), "1.i")
+    r14 = critical_wind_speed(with_overrides(paper, {**over, "analysis.n_modes": 14}), "1.i")
+    assert r10.structural_mode == r14.structural_mode == 10
+    assert r10.truncation_doubtful and not r14.truncation_doubtful
+    assert abs(r10.speed - r14.speed) > 0.1 * r14.speed  # what the flag warns of
+    assert not critical_wind_speed(paper, "1.i").truncation_doubtful
+    assert critical_wind_speed(paper, "1.i").as_dict()["truncation_doubtful"] is False
