@@ -723,12 +723,14 @@ def design_map(params: Params, positions: Sequence[float], coefficients: Sequenc
     lim = float(params.analysis.wind_speed.stop)
     U = np.full((len(methods), positions.size, coefficients.size), np.nan)
     M = np.full(U.shape, -1, np.int32)
+    T = np.zeros(U.shape, bool)
     for k, a in enumerate(positions):
         for j, cc in enumerate(coefficients):
             p = _with_damper(params, position=a, coefficient=cc)
             for i, meth in enumerate(methods):
                 cs = critical_wind_speed(p, case, method=meth)
                 U[i, k, j] = _speed(cs)
+                T[i, k, j] = cs.truncation_doubtful
                 if cs.speed is not None:
                     M[i, k, j] = cs.structural_mode
     c_opt = np.array([optimal_coefficient(cab.tension, cab.mass_per_length, cab.length, a, d0.tuned_mode)
@@ -743,6 +745,9 @@ def design_map(params: Params, positions: Sequence[float], coefficients: Sequenc
                                     {"units": "m s-1", "long_name": f"critical U_cr(z_e), case {case}"}),
             "critical_structural_mode": (("modal_method", "position", "coefficient"), M,
                                          {"units": "1", "flag_values": -1, "flag_meanings": "stable_in_range"}),
+            "truncation_doubtful": (("modal_method", "position", "coefficient"), T.astype(np.int8),
+                                    {"units": "1", "flag_values": [0, 1], "flag_meanings": "ok top_of_the_band",
+                                     "long_name": "governed by one of the top two modes of the band"}),
             "optimal_coefficient": ("position", c_opt,
                                     {"units": "N s m-1", "long_name": f"c_opt for mode {d0.tuned_mode}, Eq. (42)"}),
             "best_coefficient": (("modal_method", "position"), best_c, {"units": "N s m-1",
@@ -761,7 +766,7 @@ def design_map(params: Params, positions: Sequence[float], coefficients: Sequenc
 
 def design_map_table(ds: xr.Dataset):
     """:func:`design_map` as a long table: modal_method, position, coefficient, critical speed
-    (NaN: stable up to the limit), structural mode at onset, c/c_opt."""
+    (NaN: stable up to the limit), structural mode at onset, c/c_opt, truncation_doubtful."""
     import pandas as pd
 
     rows = []
@@ -772,7 +777,8 @@ def design_map_table(ds: xr.Dataset):
                 rows.append({"modal_method": str(m), "position": float(a), "coefficient": float(c),
                              "coefficient_over_optimal": float(c) / copt,
                              "critical_wind_speed": float(ds.critical_wind_speed.sel({"modal_method": m}).values[k, j]),
-                             "structural_mode": int(ds.critical_structural_mode.sel({"modal_method": m}).values[k, j])})
+                             "structural_mode": int(ds.critical_structural_mode.sel({"modal_method": m}).values[k, j]),
+                             "truncation_doubtful": bool(ds.truncation_doubtful.sel({"modal_method": m}).values[k, j])})
     return pd.DataFrame(rows)
 
 
@@ -1126,4 +1132,12 @@ def design_map_findings(ds: xr.Dataset) -> list[str]:
         if higher:
             out.append(f"{str(m).capitalize()} modes: at d/L = {', '.join(f'{p:g}' for p in higher)} a higher mode "
                        "goes unstable first at every coefficient of the grid (a node near the damper).")
+        if "truncation_doubtful" in ds:
+            flagged = ds.truncation_doubtful.sel({"modal_method": m}).values.astype(bool)
+            if flagged.any():
+                where = sorted({float(p) for p, row in zip(pos, flagged) if row.any()})
+                out.append(f"{str(m).capitalize()} modes: {int(flagged.sum())} of {flagged.size} grid points are governed "
+                           f"by one of the top two modes of the N = {ds.attrs['n_modes']} band (at d/L = "
+                           f"{', '.join(f'{p:g}' for p in where[:6])}{', ...' if len(where) > 6 else ''}); their speeds "
+                           "depend on the modes left out and are not to be used without more modes or FE.")
     return out
