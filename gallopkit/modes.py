@@ -1076,11 +1076,10 @@ def _check_conditioning(modes: "Modes", ratio: np.ndarray) -> None:
     k = int(np.argmin(ratio))
     if ratio[k] < SELF_ORTHOGONALITY_MIN:
         raise RootFindingError(
-            f"the exact modal basis is ill-conditioned at d/L = {modes.position:.6g}, eta = c/sqrt(Tm) = "
-            f"{modes.eta:.6g}: mode {int(modes.n[k])} (theta = {complex(modes.theta[k]):.4g}) is nearly "
-            f"self-orthogonal (ratio {ratio[k]:.1e} < {SELF_ORTHOGONALITY_MIN:g}), as a damper-localised mode "
-            "near eta = 2 or a pair of modes near a branch point is; a truncated modal expansion cannot "
-            "answer there: use the finite-element solver (--solver fe) or move the coefficient away")
+            f"exact modes ill-conditioned at d/L = {modes.position:.6g}, eta = c/sqrt(Tm) = {modes.eta:.6g}: "
+            f"use --solver fe or move the coefficient (mode {int(modes.n[k])}, theta = {complex(modes.theta[k]):.4g}, "
+            f"is nearly self-orthogonal: ratio {ratio[k]:.1e} < {SELF_ORTHOGONALITY_MIN:g}, near eta = 2 or a "
+            "branch point)")
 
 
 def string_modes(length, tension, mass_per_length, n_modes, plane="x", structural_damping_ratio=0.0):

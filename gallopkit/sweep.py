@@ -26,6 +26,7 @@ import xarray as xr
 from .dataset import (CHECKSUMS_ATTR, CRC_ATTR, FileIntegrityError, interruptible, interrupted, remove_stale, seal,
                       temporary_beside, uninterrupted)
 from .params import ParameterError, Params, apply_overrides, parse_params, params_to_yaml
+from .modes import RootFindingError
 from .params import check_sweep_points
 
 __all__ = ["sweep", "sweep_point", "parse_vary", "local_cluster"]
@@ -124,7 +125,10 @@ def _check_vary(params: Params, vary: Mapping, case: str) -> dict:
                 raise ParameterError(f"vary: {exc}") from None
         out[key] = arr
     first = parse_params(apply_overrides(data, {k: v[0].item() for k, v in out.items()}))
-    assemble(first, case)  # a case that cannot be built fails here, not on a worker
+    try:
+        assemble(first, case)  # a case that cannot be built fails here, not on a worker
+    except RootFindingError:
+        pass  # the modes of this one point cannot answer: recorded as a failed point, like any other
     return out
 
 

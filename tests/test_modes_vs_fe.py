@@ -69,8 +69,12 @@ def test_ill_conditioned_basis_is_refused():
     """d/L = 0.27, η = 1.9999: a localised root in the band has |g| at 3e-4 of its terms;
     kept, it gives 26.6 m/s against FE's 65.6 (explicit meshes of 176 to 800 elements agree
     to 1e-7). The exact method must refuse, in one line, pointing to the FE solver."""
-    with pytest.raises(RootFindingError, match=r"ill-conditioned .* d/L = 0\.27, eta .*1\.9999.*--solver fe"):
+    with pytest.raises(RootFindingError, match=r"ill-conditioned at d/L = 0\.27, eta .*1\.9999.*--solver fe") as e:
         gallopkit.critical_wind_speed(_params(0.27, 1.9999), "full")
+    assert len(str(e.value)) < 280  # the remedy survives the command line's bound on one line
+    from gallopkit.cli import main
+    assert main(["critical", str(PAPER), "--case", "full", "--set", "analysis.modal_method=exact",
+                 "--set", "dampers.0.position=0.27", "--set", "dampers.0.coefficient=38148"]) == 2
 
 
 @pytest.mark.parametrize("eta", [1.99, 1.9999, 2.0, 2.0001, 2.005, 2.01])

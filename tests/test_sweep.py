@@ -139,6 +139,20 @@ def test_a_failing_point_is_recorded_and_the_rest_kept(inproc, tmp_path, capfd):
     assert back.status.dtype == np.int8 and str(back.failure_reason.values[0, 1]) == reason
 
 
+def test_a_refused_first_point_is_recorded_too(inproc, capfd):
+    """The first point is built in the client to check the case; when the exact modes refuse
+    that point (d/L = 0.19, eta = 1.9995: a damper-localised root in the band), it is one more
+    failed point, not an abort of the sweep."""
+    p = gallopkit.load_params(PAPER, {"analysis.modal_method": "exact"})
+    c = 1.9995 * p.cable.impedance
+    ds = sweep(p, {"dampers.0.position": [0.19, 0.08], "dampers.0.coefficient": [c]}, case="1.i",
+               scheduler=inproc.scheduler_address, progress=False)
+    assert ds.status.values.tolist() == [[1], [0]]
+    assert "ill-conditioned" in str(ds.failure_reason.values[0, 0])
+    assert np.isfinite(ds.critical_wind_speed[1, 0])
+    assert "1 of 2 point(s) failed" in capfd.readouterr().err
+
+
 def test_a_root_finder_failure_in_memory(inproc, monkeypatch, capfd):
     """Any exception of one point's computation (here the root finder's, monkeypatched into
     the in-process worker) fails that point only."""
