@@ -158,10 +158,16 @@ def _cmd_sweep(args):
                                  "the scheduler's workers are used")
         if not 1 <= args.workers <= MAX_WORKERS:
             raise ParameterError(f"--workers = {args.workers}: allowed is 1 <= workers <= {MAX_WORKERS}")
+    if args.case and len(args.case) > 1:
+        raise ParameterError(f"--case given {len(args.case)} times ({', '.join(args.case)}): a sweep computes one case")
+    case = args.case[0] if args.case else "1.i"
     _output(args.output)
-    params = load_params(args.params, args.overrides)
     vary = parse_vary(args.vary)
-    ds = sweep(params, vary, case=args.case, output=args.output, workers=args.workers, scheduler=args.scheduler,
+    both = sorted(set(vary) & {o.partition("=")[0] for o in args.overrides})
+    if both:
+        raise ParameterError(f"{both[0]}: given both by --set and by --vary; the sweep varies it, drop the --set")
+    params = load_params(args.params, args.overrides)
+    ds = sweep(params, vary, case=case, output=args.output, workers=args.workers, scheduler=args.scheduler,
                progress=not args.no_progress, resume=args.resume)
     crit = ds.critical_wind_speed
     ok = ds.status == 0
@@ -212,7 +218,7 @@ def build_parser():
     _add_params(w)
     w.add_argument("--vary", action="append", required=True, metavar="KEY=START:STOP:COUNT",
                    help="a varied parameter and its evenly spaced values (repeatable, one dimension each)")
-    w.add_argument("--case", default="1.i", metavar="C")
+    w.add_argument("--case", action="append", metavar="C", help="the case (once; default 1.i)")
     w.add_argument("--workers", type=int, default=None, help="local workers (default: one per core)")
     w.add_argument("--scheduler", default=None, metavar="ADDRESS", help="existing scheduler, e.g. tcp://host:8786")
     w.add_argument("--no-progress", action="store_true", help="no progress bar")

@@ -32,6 +32,7 @@ from __future__ import annotations
 import copy
 import difflib
 import math
+import unicodedata
 import os
 import re
 import reprlib
@@ -186,6 +187,15 @@ def _allowed_text(field, name: str) -> str | None:
 
 class _Model(BaseModel):
     model_config = ConfigDict(frozen=True, extra="forbid", allow_inf_nan=False)
+
+    @field_validator("*", mode="after")
+    @classmethod
+    def _printable_text(cls, v):
+        # text is echoed in headers, messages and file attributes: no control characters
+        # (a YAML escape such as "\x1b[31m" would reach the terminal)
+        if isinstance(v, str) and any(unicodedata.category(ch) == "Cc" for ch in v):
+            raise ValueError("must be printable text (no control characters such as newlines or escapes)")
+        return v
 
 
 class CableParams(_Model):
@@ -869,6 +879,11 @@ def apply_overrides(data: dict, overrides: Mapping[str, Any] | Iterable[str] | N
 
 
 def _apply_items(data: dict, items: list[tuple[str, Any]]) -> dict:
+    seen = set()
+    for key, _ in items:  # one value per key: the later one would silently win
+        if key in seen:
+            raise ParameterError(f"override {_clip(key)}: the key is given twice; give it once")
+        seen.add(key)
     try:
         data = copy.deepcopy(data)
     except RecursionError:

@@ -97,8 +97,14 @@ def parse_vary(items: Sequence[str]) -> dict[str, np.ndarray]:
             raise ParameterError(f"--vary {item!r}: COUNT = {count} must be >= 1 and START, STOP finite")
         if key in vary:
             raise ParameterError(f"--vary {key}: the key is varied twice")
+        if count == 1 and start != stop:
+            raise ParameterError(f"--vary {item!r}: COUNT = 1 takes START only; give START:START:1 or COUNT >= 2")
         check_sweep_points({**{k: v.size for k, v in vary.items()}, key: count})  # before any allocation
-        vary[key] = np.linspace(start, stop, count)
+        values = np.linspace(start, stop, count)
+        whole = [p.strip().lstrip("+-").isdigit() for p in parts[:2]]
+        if all(whole) and np.all(values == np.round(values)):
+            values = values.astype(np.int64)  # 2:10:5 varies an integer key (e.g. analysis.n_modes)
+        vary[key] = values
     return vary
 
 
@@ -227,6 +233,10 @@ def sweep(params: Params, vary: Mapping[str, Sequence], case: str = "1.i", *, ou
             store.acquire(resume)
         try:
             return _run(params, vary, case, output, store, workers, scheduler, points_per_chunk, progress)
+        except BaseException:
+            if store is not None:
+                store.discard_if_empty()  # nothing to resume: leave no folder behind
+            raise
         finally:
             if store is not None:
                 store.release()
@@ -453,6 +463,12 @@ class _Partial:
         if self.fd is not None:
             os.close(self.fd)
             self.fd = None
+
+    def discard_if_empty(self) -> None:
+        """Remove the folder when it holds no finished slab (a sweep that failed or was
+        interrupted before its first slab leaves nothing a --resume could use)."""
+        if self.fd is not None and self.dir.is_dir() and not any(self.dir.glob("slab-*.npz")):
+            shutil.rmtree(self.dir, ignore_errors=True)
 
     # --- what an earlier run left -------------------------------------------------------
     def _manifest(self):

@@ -127,6 +127,14 @@ BAD_ARGS = [
     (["critical", P, "--set", "cable." + "y" * 5000 + "=1"], r"cable\.y+\.\.\.: unknown key 'y+\.\.\.'"),
     (["critical", P, "--set", "wind.angle=\x1b[2J"], r"override wind\.angle='\\x1b\[2J': not YAML text: character #x001b"),
     (["critical", P, "--set", "cable.len\ngth=3"], r"cable\.len\\ngth: unknown key"),
+    # given twice, or both ways: never the last one silently
+    (["critical", P, "--set", "cable.length=100", "--set", "cable.length=200"], r"override cable\.length: the key is given twice"),
+    (["sweep", P, "--vary", "dampers.0.position=0.05:0.1:2", "--case", "full", "--case", "1.i", "-o", "x.nc"],
+     r"--case given 2 times \(full, 1\.i\)"),
+    (["sweep", P, "--vary", "dampers.0.position=0.05:0.1:2", "--set", "dampers.0.position=0.3", "-o", "x.nc"],
+     r"dampers\.0\.position: given both by --set and by --vary"),
+    (["sweep", P, "--vary", "dampers.0.position=0.05:0.1:1", "-o", "x.nc"], r"COUNT = 1 takes START only"),
+    (["critical", P, "--set", 'name="a\\nb\\x1b[31m"'], r"name = 'a\\nb\\x1b\[31m': must be printable text"),
     # options of the subcommands
     (["critical", P, "--case", "9.z"], r"case = '9\.z': allowed are 1\.i"),
     (["critical", P, "--case", "1.i", "--case", "1.i"], r"--case '1\.i' is given twice"),

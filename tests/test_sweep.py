@@ -249,3 +249,12 @@ def test_a_damaged_slab_is_computed_again(inproc, tmp_path, monkeypatch, capfd):
     sweep(p, GRID, case="1.ii", scheduler=inproc.scheduler_address, output=ref, points_per_chunk=1,
           progress=False).close()
     assert out.read_bytes() == ref.read_bytes()
+
+
+def test_a_sweep_that_fails_before_its_first_slab_leaves_no_folder(tmp_path):
+    """A bad scheduler address fails before any slab is computed: nothing to resume, so the
+    FILE.partial/ folder (lock and manifest) goes too."""
+    p = gallopkit.load_params(PAPER)
+    with pytest.raises(ValueError, match="notaurl"):
+        sweep(p, {"dampers.0.position": [0.05, 0.06]}, scheduler="notaurl", output=tmp_path / "o.nc", progress=False)
+    assert sorted(x.name for x in tmp_path.iterdir()) == []
