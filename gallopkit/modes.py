@@ -498,21 +498,18 @@ def _double_root(guess, a, eta, max_iter=50):
     roots are :math:`\bar\theta \pm \sqrt{-2F/F_2}`: well conditioned, unlike Newton on
     F at a double root.
     """
+    A, w = _exponentials(a, eta)
     th = complex(guess)
     for _ in range(max_iter):
-        e1, e2, e = np.exp(2j * a * th), np.exp(2j * (1 - a) * th), np.exp(2j * th)
-        d1 = 2j * eta * (a * e1 + (1 - a) * e2) - 2j * (2 + eta) * e  # dF/dtheta
-        d2 = -4.0 * eta * (a * a * e1 + (1 - a) ** 2 * e2) + 4.0 * (2 + eta) * e  # its derivative
-        step = d1 / d2
+        ex = A * np.exp(1j * w * th)
+        step = np.sum(1j * w * ex) / np.sum(-w * w * ex)  # F' / F''
         th -= step
         if abs(step) <= 1e-15 * max(1.0, abs(th)):
             break
     else:
         raise RootFindingError(f"the branch point near theta = {guess:.6g} could not be located (d/L = {a}, eta = {eta})")
-    f = complex(frequency_equation(th, a, eta))
-    e1, e2, e = np.exp(2j * a * th), np.exp(2j * (1 - a) * th), np.exp(2j * th)
-    d2 = -4.0 * eta * (a * a * e1 + (1 - a) ** 2 * e2) + 4.0 * (2 + eta) * e
-    half = np.sqrt(-2.0 * f / d2)
+    ex = A * np.exp(1j * w * th)
+    half = np.sqrt(-2.0 * np.sum(ex) / np.sum(-w * w * ex))
     lo, hi = sorted([th - half, th + half], key=lambda t: (round(t.real, 12), t.imag))
     return lo, hi
 
