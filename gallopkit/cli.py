@@ -44,6 +44,10 @@ def _output(path: str) -> str:
     if os.path.isdir(path) or path.endswith(("/", os.sep)):
         raise ParameterError(f"-o {one_line(path, 80)!r} is a directory; give a file name in it, e.g. "
                              f"{one_line(os.path.join(path, 'results.nc'), 100)}")
+    # the file is replaced by a new one: never a device (/dev/null), a FIFO, a socket or a link
+    from .dataset import refuse_special
+
+    refuse_special(path, what=f"-o {one_line(path, 80)!r}")
     return path
 
 

@@ -198,6 +198,11 @@ class ForeignFileError(ValueError):
 
 #: File attribute of a file written with checksums on every variable.
 CHECKSUMS_ATTR = "gallopkit_checksums"
+#: Its value: Fletcher-32 on the data, CRC-32s of what it does not cover and of all attributes
+#: ("fletcher32" alone: a file written before the attributes had a CRC).
+CHECKSUMS = "fletcher32 crc32-attributes"
+#: Key of the attributes' CRC-32 in the JSON of CRC_ATTR.
+ATTRS_KEY = "@attributes"
 #: File attribute: JSON {variable: CRC-32 of its contents} where Fletcher-32 cannot cover it.
 CRC_ATTR = "gallopkit_crc32"
 #: File attributes that say gallopkit wrote a file (the second one also before checksums).
@@ -240,12 +245,27 @@ def checksummed(ds: xr.Dataset) -> xr.Dataset:
     ds = ds.copy(deep=False)
     for v in ds.variables.values():
         enc = {k: val for k, val in v.encoding.items() if k != "contiguous"}
-        if v.ndim and v.dtype.kind not in "UO" and enc.get("dtype") is not str:
+        if v.dtype.kind == "U" or (v.dtype.kind == "O" and _all_str(v.values)):
+            # fixed-width UTF-8 (xarray decodes it back to str), as a sweep stores its
+            # strings: no variable-length strings on HDF5's global heap, whose damage can
+            # make HDF5 loop forever on read
+            enc["dtype"] = "S1"  # characters along a dimension string<N>, UTF-8 encoded
+            enc["fletcher32"] = True
+        elif v.ndim and v.dtype.kind != "O" and enc.get("dtype") is not str:
             enc["fletcher32"] = True
         else:
             enc.pop("fletcher32", None)
         v.encoding = enc
     return ds
+
+
+def _all_str(values) -> bool:
+    return all(isinstance(x, str) for x in np.asarray(values).ravel())
+
+
+def _utf8_width(values) -> int:
+    """Bytes of the longest UTF-8 encoded string in `values` (at least 1)."""
+    return max([1] + [len(str(x).encode("utf-8")) for x in np.asarray(values).ravel()])
 
 
 def seal(path) -> None:
@@ -263,9 +283,79 @@ def seal(path) -> None:
                 crcs[name] = _content_crc(obj)
 
         f.visititems(visit)
-        if crcs:
-            f.attrs[CRC_ATTR] = json.dumps(crcs, sort_keys=True)
-        f.attrs[CHECKSUMS_ATTR] = "fletcher32"
+        f.attrs[CHECKSUMS_ATTR] = CHECKSUMS
+        crcs[ATTRS_KEY] = _attributes_crc(f)
+        f.attrs[CRC_ATTR] = json.dumps(crcs, sort_keys=True)
+
+
+def _canonical(value, f) -> bytes:
+    """Bytes of an attribute value that do not depend on memory addresses (object
+    references become the names of what they point to)."""
+    import h5py
+
+    a = np.asarray(value)
+    if a.dtype.names:
+        return b"{" + b"|".join(_canonical(a[n], f) for n in a.dtype.names) + b"}"
+    if a.dtype.kind != "O":
+        return f"{a.dtype.str}{a.shape}".encode() + np.ascontiguousarray(a).tobytes()
+    parts = []
+    for x in a.ravel():
+        if isinstance(x, h5py.Reference):
+            parts.append(b"ref:" + (f[x].name.encode("utf-8") if x else b""))
+        elif isinstance(x, bytes):
+            parts.append(b"b:" + x)
+        elif isinstance(x, str):
+            parts.append(b"s:" + x.encode("utf-8"))
+        else:
+            parts.append(b"r:" + _canonical(x, f))
+    return f"O{a.shape}".encode() + b"".join(len(p).to_bytes(8, "little") + p for p in parts)
+
+
+def _attributes_crc(f) -> int:
+    """CRC-32 of every attribute of the file and of its objects (names and values, in the
+    order of object and attribute names), but the CRC attribute itself."""
+    import zlib
+
+    import h5py
+
+    objects = [("/", f)]
+    f.visititems(lambda name, obj: objects.append((name, obj)) if isinstance(obj, (h5py.Dataset, h5py.Group)) else None)
+    crc = 0
+    for name, obj in sorted(objects, key=lambda t: t[0]):
+        for key in sorted(obj.attrs.keys()):
+            if obj is f and key == CRC_ATTR:
+                continue
+            item = name.encode("utf-8") + b"\0" + key.encode("utf-8") + b"\0" + _canonical(obj.attrs[key], f)
+            crc = zlib.crc32(len(item).to_bytes(8, "little") + item, crc)
+    return crc
+
+
+def _hdf5_end(path: Path) -> int | None:
+    """The end-of-file address the HDF5 superblock records (base address plus EOF address),
+    or None if the superblock is not one this reads."""
+    with open(path, "rb") as fh:
+        head = fh.read(2048 + 64)
+    for at in (0, 512, 1024, 2048):
+        if head[at:at + 8] != b"\x89HDF\r\n\x1a\n":
+            continue
+        sb = head[at:]
+        version = sb[8]
+        if version in (0, 1):
+            size = sb[13]
+            start = 24 if version == 0 else 28
+            fields = [start + i * size for i in range(3)]  # base, free-space, EOF
+            base_at, eof_at = fields[0], fields[2]
+        elif version in (2, 3):
+            size = sb[9]
+            base_at, eof_at = 12, 12 + 2 * size  # base, superblock extension, EOF
+        else:
+            return None
+        if size not in (2, 4, 8) or len(sb) < eof_at + size:
+            return None
+        base = int.from_bytes(sb[base_at:base_at + size], "little")
+        eof = int.from_bytes(sb[eof_at:eof_at + size], "little")
+        return (base or at) + eof
+    return None
 
 
 def _first_line(exc: BaseException) -> str:
@@ -289,50 +379,99 @@ def verify(path, *, foreign: bool = False) -> str:
         Not netCDF-4/HDF5, or (without `foreign`) a netCDF-4 file without gallopkit's
         attributes.
     """
-    import json
-
     import h5py
 
     path = Path(path)
     if not path.is_file():
         raise FileNotFoundError(2, "No such file", str(path))
+    try:
+        return _verify(path, foreign)
+    except (FileIntegrityError, ForeignFileError):
+        raise
+    except _LIBRARY_ERRORS as exc:  # what h5py raises on damaged metadata
+        raise FileIntegrityError(f"{path}: damaged file ({_first_line(exc)})") from None
+
+
+#: Exceptions h5py and h5netcdf raise on damaged bytes (HDF5's errors, mapped by h5py).
+_LIBRARY_ERRORS = (OSError, KeyError, RuntimeError, ValueError, TypeError, IndexError, OverflowError,
+                   UnicodeDecodeError, AttributeError)
+
+
+def _verify(path: Path, foreign: bool) -> str:
+    import json
+
+    import h5py
+
     if not h5py.is_hdf5(path):
         size = path.stat().st_size
         raise ForeignFileError(f"{path}: not a netCDF-4 file written by gallopkit (no HDF5 signature"
                                + ("; the file is empty)" if size == 0 else ")"))
     try:
         f = h5py.File(path, "r")
-    except OSError as exc:
+    except _LIBRARY_ERRORS as exc:
         raise FileIntegrityError(f"{path}: damaged or truncated file, it cannot be opened ({_first_line(exc)})") from None
     with f:
         try:
             attrs = dict(f.attrs)
-        except (OSError, ValueError, TypeError) as exc:
+        except _LIBRARY_ERRORS as exc:
             raise FileIntegrityError(f"{path}: damaged file, its attributes cannot be read ({_first_line(exc)})") from None
         ours = CHECKSUMS_ATTR in attrs
         if not ours and not any(a in attrs for a in _OUR_ATTRS) and not foreign:
             raise ForeignFileError(f"{path}: not written by gallopkit (no {' or '.join(_OUR_ATTRS)} attribute); "
                                    "open_dataset(path, foreign=True) reads it anyway")
+        size = os.path.getsize(path)
+        if ours:
+            if attrs[CHECKSUMS_ATTR] not in ("fletcher32", CHECKSUMS):
+                raise FileIntegrityError(f"{path}: damaged file (attribute {CHECKSUMS_ATTR} altered)")
+            end = _hdf5_end(path)
+            if end is not None and size > end:
+                raise FileIntegrityError(f"{path}: {size - end} trailing bytes after the HDF5 data "
+                                         f"(which ends at byte {end})")
         try:
             crcs = json.loads(attrs.get(CRC_ATTR, "{}"))
+            if not isinstance(crcs, dict):
+                raise ValueError
         except (TypeError, ValueError):
             raise FileIntegrityError(f"{path}: damaged file (attribute {CRC_ATTR} unreadable)") from None
+        if ours and (attrs[CHECKSUMS_ATTR] == CHECKSUMS or ATTRS_KEY in crcs):
+            if crcs.get(ATTRS_KEY) != _attributes_crc(f):
+                raise FileIntegrityError(f"{path}: damaged file (checksum mismatch in the attributes)")
         datasets = []
         try:
             f.visititems(lambda name, obj: datasets.append((name, obj)) if isinstance(obj, h5py.Dataset) else None)
-        except (OSError, ValueError, KeyError, RuntimeError) as exc:
+        except _LIBRARY_ERRORS as exc:
             raise FileIntegrityError(f"{path}: damaged file structure ({_first_line(exc)})") from None
         for name, d in datasets:
             try:
                 dict(d.attrs)
                 if _is_dimension_only(d) or d.size == 0:
                     continue
+                # a chunk (or contiguous data) HDF5 does not find reads as the fill value,
+                # unchecked: every chunk must be there, inside the file
                 if d.chunks is not None:
+                    expected = math.prod(-(-n // c) for n, c in zip(d.shape, d.chunks))
+                    found = d.id.get_num_chunks()
+                    if found != expected:
+                        raise FileIntegrityError(f"{path}: data corrupted ({found} of {expected} chunks found "
+                                                 f"in variable {name!r})")
+                    grid = {tuple(i * c for i, c in zip(ix, d.chunks))
+                            for ix in np.ndindex(*(-(-n // c) for n, c in zip(d.shape, d.chunks)))}
+                    for i in range(found):
+                        info = d.id.get_chunk_info(i)
+                        if (info.byte_offset is None or info.byte_offset + info.size > size
+                                or tuple(info.chunk_offset) not in grid or info.filter_mask):
+                            raise FileIntegrityError(f"{path}: data corrupted (chunk {i} of variable {name!r} "
+                                                     "misplaced in its index)")
+                        grid.discard(tuple(info.chunk_offset))
                     for sl in d.iter_chunks():
                         d[sl]
                 else:
+                    if d.id.get_storage_size() == 0:
+                        raise FileIntegrityError(f"{path}: data corrupted (no data stored for variable {name!r})")
                     d[()]
-            except (OSError, ValueError, KeyError, RuntimeError) as exc:
+            except FileIntegrityError:
+                raise
+            except _LIBRARY_ERRORS as exc:
                 what = ("checksum mismatch" if d.fletcher32 and "filter" in str(exc).lower()
                         else f"cannot read it: {_first_line(exc)}")
                 raise FileIntegrityError(f"{path}: data corrupted ({what} in variable {name!r})") from None
@@ -352,6 +491,7 @@ def save(ds: xr.Dataset, path) -> Path:
     every variable, atomically: a failed or interrupted write leaves an existing file as it
     was (and a temporary file of a killed process is removed by the next save beside it)."""
     path = Path(path)
+    refuse_special(path)
     remove_stale(path.parent, path.name)
     tmp = temporary_beside(path)
     try:
@@ -362,6 +502,29 @@ def save(ds: xr.Dataset, path) -> Path:
         if os.path.exists(tmp):
             os.unlink(tmp)
     return path
+
+
+def refuse_special(path, what: str | None = None) -> None:
+    """Raise ParameterError if `path` exists and is not a regular file (a directory, a
+    device, a FIFO, a socket, or a symbolic link): saving replaces the target by a new
+    file, which must not happen to any of those."""
+    import stat
+
+    try:
+        st = os.lstat(path)
+    except FileNotFoundError:
+        return
+    except OSError as exc:
+        raise ParameterError(f"{what or path}: cannot be written ({_first_line(exc)})") from None
+    mode = st.st_mode
+    if stat.S_ISREG(mode):
+        return
+    kind = ("a symbolic link (give the file it points to, or another name)" if stat.S_ISLNK(mode)
+            else "a directory; give a file name in it" if stat.S_ISDIR(mode)
+            else "a device" if stat.S_ISCHR(mode) or stat.S_ISBLK(mode)
+            else "a FIFO (named pipe)" if stat.S_ISFIFO(mode)
+            else "a socket" if stat.S_ISSOCK(mode) else "not a regular file")
+    raise ParameterError(f"{what or path} is {kind}: gallopkit writes a regular file and would replace it")
 
 
 def open_dataset(path, *, foreign: bool = False) -> xr.Dataset:
@@ -391,7 +554,9 @@ def open_dataset(path, *, foreign: bool = False) -> xr.Dataset:
     try:
         with xr.open_dataset(path, engine="h5netcdf") as ds:
             ds = ds.load()
-    except OSError as exc:
+    except (FileIntegrityError, ForeignFileError):
+        raise
+    except _LIBRARY_ERRORS as exc:
         raise FileIntegrityError(f"{path}: damaged file ({_first_line(exc)})") from None
     for key in (CHECKSUMS_ATTR, CRC_ATTR):
         ds.attrs.pop(key, None)

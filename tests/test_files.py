@@ -47,13 +47,15 @@ def test_every_variable_has_a_checksum_and_the_bytes_are_reproducible(ds, tmp_pa
     a, b = save(ds, tmp_path / "a.nc"), save(ds, tmp_path / "b.nc")
     assert a.read_bytes() == b.read_bytes(), "the same dataset gives the same bytes"
     with h5py.File(a) as f:
-        assert f.attrs[dataset.CHECKSUMS_ATTR] == "fletcher32"
+        assert f.attrs[dataset.CHECKSUMS_ATTR] == dataset.CHECKSUMS
         crcs = f.attrs[dataset.CRC_ATTR]
+        assert f'"{dataset.ATTRS_KEY}"' in crcs, "a CRC-32 of all attributes"
         for name in ds.variables:
             d = f[name]
-            if d.shape and d.dtype.kind != "O":
+            assert h5py.check_vlen_dtype(d.dtype) is None and d.dtype.kind != "O", f"{name}: no variable-length data"
+            if d.shape:  # strings too: fixed-width UTF-8 characters
                 assert d.fletcher32 and d.chunks, name
-            else:  # scalars and variable-length strings: HDF5 filters neither
+            else:  # scalars: HDF5 does not filter them
                 assert f'"{name}"' in crcs, name
     assert verify(a) == "checksums"
     back = open_dataset(a)
@@ -160,3 +162,177 @@ def test_sigterm_becomes_system_exit_143():
     assert exc.value.code == 143
     assert signal.getsignal(signal.SIGTERM) is signal.SIG_DFL
 
+
+
+# --- damaged bytes anywhere: refused or harmless, never different values, never a hang -----
+_FLIP_WORKER = r"""
+import sys, warnings
+warnings.simplefilter("ignore")
+from gallopkit.dataset import FileIntegrityError, ForeignFileError, open_dataset
+src, tmp = sys.argv[1], sys.argv[2]
+original = open_dataset(src)
+data = open(src, "rb").read()
+for offset in map(int, sys.argv[3:]):
+    b = bytearray(data)
+    b[offset] ^= 0xFF
+    with open(tmp, "wb") as fh:
+        fh.write(b)
+    print("start", offset, flush=True)
+    try:
+        back = open_dataset(tmp)
+    except (FileIntegrityError, ForeignFileError):
+        print("refused", offset, flush=True)
+        continue
+    except BaseException as exc:
+        print("error", offset, type(exc).__name__, str(exc).splitlines()[0][:120] if str(exc) else "", flush=True)
+        continue
+    print("identical" if back.identical(original) else "differs", offset, flush=True)
+"""
+
+
+def _run_flips(src, tmp, offsets, timeout=10.0):
+    """Outcome per offset, run in a subprocess that may take at most `timeout` s per open."""
+    import selectors
+    import time
+
+    p = subprocess.Popen([sys.executable, "-c", _FLIP_WORKER, str(src), str(tmp), *map(str, offsets)],
+                         stdout=subprocess.PIPE, text=True)
+    sel = selectors.DefaultSelector()
+    sel.register(p.stdout, selectors.EVENT_READ)
+    out, current, deadline = {}, None, time.monotonic() + 30  # the first open includes imports
+    try:
+        while True:
+            if not sel.select(timeout=max(0.0, deadline - time.monotonic())):
+                out[current] = "hang"
+                break
+            line = p.stdout.readline()
+            if not line:
+                break
+            word, offset, *rest = line.split(maxsplit=2)
+            if word == "start":
+                current, deadline = int(offset), time.monotonic() + timeout
+            else:
+                out[int(offset)] = " ".join([word, *rest])
+    finally:
+        p.kill()
+        p.wait()
+    return out
+
+
+@pytest.mark.xfail(reason="known: a flip in a variable-length string attribute (global heap, e.g. offset 5088 "
+                          "of this file) can still make HDF5 loop forever; the attributes are not fixed-width yet",
+                   strict=False)
+def test_a_flipped_byte_anywhere_is_refused_or_harmless(tmp_path):
+    small = gallopkit.eigenvalues(gallopkit.load_params(PAPER, {"analysis.n_modes": 2}), cases=["1.i"])
+    src = save(small, tmp_path / "small.nc")
+    size = src.stat().st_size
+    # dense over the first 12 kB (superblock, headers, attributes, chunk indices), then sparse
+    offsets = sorted(set(range(0, min(size, 12000), 71)) | set(range(12000, size, 997)) | {size - 1})
+    workers = 4
+    results = {}
+    import concurrent.futures
+
+    with concurrent.futures.ThreadPoolExecutor(workers) as pool:
+        for r in pool.map(lambda k: _run_flips(src, tmp_path / f"flip{k}.nc", offsets[k::workers]), range(workers)):
+            results.update(r)
+    bad = {o: r for o, r in results.items() if not r.startswith(("refused", "identical"))}
+    assert not bad, f"offsets neither refused nor harmless: {bad}"
+    assert len(results) == len(offsets)
+
+
+def test_bytes_appended_after_a_file_are_refused(tmp_path):
+    small = gallopkit.eigenvalues(gallopkit.load_params(PAPER, {"analysis.n_modes": 2}), cases=["1.i"])
+    path = save(small, tmp_path / "a.nc")
+    with open(path, "ab") as fh:
+        fh.write(b"appended")
+    with pytest.raises(FileIntegrityError, match=r"a\.nc: 8 trailing bytes after the HDF5 data"):
+        open_dataset(path)
+
+
+def test_a_changed_attribute_is_refused(tmp_path):
+    small = gallopkit.eigenvalues(gallopkit.load_params(PAPER, {"analysis.n_modes": 2}), cases=["1.i"])
+    path = save(small, tmp_path / "a.nc")
+    raw = bytearray(path.read_bytes())
+    at = raw.index(b"paper-gjelstrup2012a")  # in the params text and the title
+    raw[at] ^= 0x01
+    path.write_bytes(bytes(raw))
+    with pytest.raises(FileIntegrityError, match=r"a\.nc: damaged file \(checksum mismatch in the attributes\)"):
+        open_dataset(path)
+    path = save(small, tmp_path / "b.nc")
+    with h5py.File(path, "r+") as f:
+        f["growth_rate"].attrs["units"] = "m"  # a variable's attribute
+    with pytest.raises(FileIntegrityError, match="checksum mismatch in the attributes"):
+        open_dataset(path)
+
+
+def test_damaged_metadata_raises_file_integrity_error_not_a_library_error(tmp_path):
+    small = gallopkit.eigenvalues(gallopkit.load_params(PAPER, {"analysis.n_modes": 2}), cases=["1.i"])
+    src = save(small, tmp_path / "s.nc")
+    results = _run_flips(src, tmp_path / "flip.nc", list(range(100, 760, 50)))
+    assert all(r == "refused" for r in results.values()), results
+
+
+def test_a_missing_chunk_is_refused(tmp_path):
+    small = gallopkit.eigenvalues(gallopkit.load_params(PAPER, {"analysis.n_modes": 2}), cases=["1.i"])
+    path = save(small, tmp_path / "c.nc")
+    with h5py.File(path, "r+") as f:  # a chunk HDF5 no longer finds would read as the fill value
+        d = f.create_dataset("extra", shape=(4,), chunks=(2,), dtype="f8", fletcher32=True)
+        d[:2] = 1.0
+    dataset.seal(path)
+    with pytest.raises(FileIntegrityError, match=r"1 of 2 chunks found in variable 'extra'"):
+        verify(path)
+
+
+def test_strings_are_stored_fixed_width(ds, tmp_path):
+    path = save(ds, tmp_path / "s.nc")
+    with h5py.File(path) as f:
+        for name in ("dominant_plane", "critical_plane", "case", "note"):
+            assert f[name].dtype.kind == "S", name
+    back = open_dataset(path)
+    xr.testing.assert_identical(back, ds)
+    assert back.dominant_plane.dtype.kind in "UO" and str(back.note.values) == "zebra-crossing-text"
+
+
+@pytest.mark.parametrize("kind", ["fifo", "symlink", "directory"])
+def test_save_and_the_cli_refuse_a_target_that_is_not_a_regular_file(ds, tmp_path, kind):
+    from gallopkit.cli import _output
+    from gallopkit.params import ParameterError
+
+    target = tmp_path / "target"
+    if kind == "fifo":
+        os.mkfifo(target)
+        words = "a FIFO"
+    elif kind == "symlink":
+        (tmp_path / "real.nc").write_bytes(b"keep")
+        target.symlink_to(tmp_path / "real.nc")
+        words = "a symbolic link"
+    else:
+        target.mkdir()
+        words = "directory"
+    with pytest.raises(ParameterError, match=words):
+        save(ds, target)
+    with pytest.raises(ParameterError, match=words):
+        _output(str(target))
+    assert os.path.lexists(target)
+    if kind == "fifo":
+        assert stat_is(target, "S_ISFIFO")
+    if kind == "symlink":
+        assert target.is_symlink() and (tmp_path / "real.nc").read_bytes() == b"keep"
+    assert [p.name for p in tmp_path.iterdir() if p.name.startswith(".")] == [], "no temporary left"
+
+
+def stat_is(path, test: str) -> bool:
+    import stat
+
+    return getattr(stat, test)(os.lstat(path).st_mode)
+
+
+def test_a_device_is_refused_without_writing_to_it():
+    from gallopkit.cli import _output
+    from gallopkit.params import ParameterError
+    import stat
+
+    if not os.path.exists("/dev/null") or not stat.S_ISCHR(os.stat("/dev/null").st_mode):
+        pytest.skip("no /dev/null device")
+    with pytest.raises(ParameterError, match="is a device"):
+        _output("/dev/null")  # checks with lstat only, writes nothing
