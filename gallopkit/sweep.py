@@ -170,13 +170,37 @@ def dask_setup(worker) -> None:
     logging.getLogger("distributed.worker.state_machine").setLevel(logging.ERROR)
 
 
+def _check_scheduler(address: str) -> None:
+    """ParameterError unless a scheduler answers at `address` (checked before a Client is
+    made: a Client that cannot connect lingers and blocks the interpreter's exit)."""
+    import socket
+
+    from distributed.comm.addressing import parse_address, parse_host_port
+
+    try:
+        scheme, loc = parse_address(address)
+        host, port = parse_host_port(loc) if scheme in ("tcp", "tls") else (None, None)
+    except (ValueError, TypeError) as exc:
+        raise ParameterError(f"--scheduler {address!r}: not a scheduler address ({exc}); "
+                             "e.g. tcp://HOST:8786") from None
+    if host is None:
+        return  # inproc:// and other transports: the Client says what is wrong
+    try:
+        socket.create_connection((host, port), timeout=10).close()
+    except OSError as exc:
+        raise ParameterError(f"--scheduler {address!r}: no scheduler answers there ({exc.strerror or exc})") from None
+
+
 def _client(workers, scheduler):
     from distributed import Client
 
+    # not the process's default client: a sweep's client (or one that failed to connect)
+    # must not take over the dask computations of the caller
     if scheduler is not None:
-        return Client(scheduler), None
+        _check_scheduler(str(scheduler))
+        return Client(scheduler, set_as_default=False), None
     cluster = local_cluster(workers if workers is not None else (os.cpu_count() or 1))
-    return Client(cluster), cluster
+    return Client(cluster, set_as_default=False), cluster
 
 
 def sweep(params: Params, vary: Mapping[str, Sequence], case: str = "1.i", *, output=None,
