@@ -275,17 +275,26 @@ def seal(path) -> None:
 
     import h5py
 
+    def fixed_width(obj):
+        # text attributes as fixed-width UTF-8: a variable-length string lives on HDF5's
+        # global heap, where one damaged byte can make the library loop forever on reading
+        for key, value in list(obj.attrs.items()):
+            if isinstance(value, str):
+                obj.attrs[key] = np.bytes_(value.encode("utf-8"))
+
     with h5py.File(path, "r+") as f:
         crcs = {}
 
         def visit(name, obj):
+            fixed_width(obj)
             if isinstance(obj, h5py.Dataset) and not _is_dimension_only(obj) and _needs_crc(obj):
                 crcs[name] = _content_crc(obj)
 
+        fixed_width(f)
         f.visititems(visit)
-        f.attrs[CHECKSUMS_ATTR] = CHECKSUMS
+        f.attrs[CHECKSUMS_ATTR] = np.bytes_(CHECKSUMS.encode("utf-8"))
         crcs[ATTRS_KEY] = _attributes_crc(f)
-        f.attrs[CRC_ATTR] = json.dumps(crcs, sort_keys=True)
+        f.attrs[CRC_ATTR] = np.bytes_(json.dumps(crcs, sort_keys=True).encode("utf-8"))
 
 
 def _canonical(value, f) -> bytes:
@@ -412,7 +421,8 @@ def _verify(path: Path, foreign: bool) -> str:
         raise FileIntegrityError(f"{path}: damaged or truncated file, it cannot be opened ({_first_line(exc)})") from None
     with f:
         try:
-            attrs = dict(f.attrs)
+            # text attributes are stored fixed-width (bytes in h5py): read them as text
+            attrs = {k: (v.decode("utf-8", "replace") if isinstance(v, bytes) else v) for k, v in f.attrs.items()}
         except _LIBRARY_ERRORS as exc:
             raise FileIntegrityError(f"{path}: damaged file, its attributes cannot be read ({_first_line(exc)})") from None
         ours = CHECKSUMS_ATTR in attrs

@@ -47,8 +47,10 @@ def test_every_variable_has_a_checksum_and_the_bytes_are_reproducible(ds, tmp_pa
     a, b = save(ds, tmp_path / "a.nc"), save(ds, tmp_path / "b.nc")
     assert a.read_bytes() == b.read_bytes(), "the same dataset gives the same bytes"
     with h5py.File(a) as f:
-        assert f.attrs[dataset.CHECKSUMS_ATTR] == dataset.CHECKSUMS
-        crcs = f.attrs[dataset.CRC_ATTR]
+        assert f.attrs[dataset.CHECKSUMS_ATTR] == dataset.CHECKSUMS.encode()  # text attributes fixed-width
+        crcs = f.attrs[dataset.CRC_ATTR].decode()
+        for obj in [f, *f.values()]:
+            assert not any(isinstance(v, str) for v in obj.attrs.values()), "no variable-length text attribute"
         assert f'"{dataset.ATTRS_KEY}"' in crcs, "a CRC-32 of all attributes"
         for name in ds.variables:
             d = f[name]
@@ -219,8 +221,9 @@ def _run_flips(src, tmp, offsets, timeout=10.0):
     return out
 
 
-@pytest.mark.xfail(reason="known: a flip in a variable-length string attribute (global heap, e.g. offset 5088 "
-                          "of this file) can still make HDF5 loop forever; the attributes are not fixed-width yet",
+@pytest.mark.xfail(reason="known: a flipped byte at offset 5112 of this file still makes HDF5 loop on open; "
+                          "text attributes are fixed-width now, netCDF's dimension-scale lists (DIMENSION_LIST, "
+                          "REFERENCE_LIST) are still variable-length, the suspect",
                    strict=False)
 def test_a_flipped_byte_anywhere_is_refused_or_harmless(tmp_path):
     small = gallopkit.eigenvalues(gallopkit.load_params(PAPER, {"analysis.n_modes": 2}), cases=["1.i"])
@@ -253,10 +256,14 @@ def test_a_changed_attribute_is_refused(tmp_path):
     small = gallopkit.eigenvalues(gallopkit.load_params(PAPER, {"analysis.n_modes": 2}), cases=["1.i"])
     path = save(small, tmp_path / "a.nc")
     raw = bytearray(path.read_bytes())
-    at = raw.index(b"paper-gjelstrup2012a")  # in the params text and the title
-    raw[at] ^= 0x01
+    name = b"paper-gjelstrup2012a"  # in the params text and the title
+    at = raw.find(name)
+    while at >= 0:  # every copy (a rewritten attribute can leave a stale one in the file)
+        raw[at] ^= 0x01
+        at = raw.find(name, at + 1)
     path.write_bytes(bytes(raw))
-    with pytest.raises(FileIntegrityError, match=r"a\.nc: damaged file \(checksum mismatch in the attributes\)"):
+    with pytest.raises(FileIntegrityError, match=r"a\.nc: damaged file.*(checksum mismatch in the attributes|"
+                                                 r"attributes cannot be read)"):
         open_dataset(path)
     path = save(small, tmp_path / "b.nc")
     with h5py.File(path, "r+") as f:
