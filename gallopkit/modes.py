@@ -361,9 +361,7 @@ def _roots(a, eta, m, escape):
         theta = np.pi * np.arange(1, m + 1).astype(complex)
     elif eta <= 2.0:
         theta0 = np.pi * np.arange(1, m + 1).astype(complex)
-        theta, escaped, stalled = _continue(theta0, 0.0, eta, a, "eta", escape=escape)
-        theta, escaped, merged = _settle_stalled(theta, escaped, stalled, a, eta, escape)
-        theta, merged = theta[~escaped], merged[~escaped]
+        theta, merged = _follow(theta0, 0.0, eta, a, "eta", eta, escape)
     else:
         s_t = 1.0 / eta
         s0 = min(s_t, 1e-9)
@@ -372,9 +370,7 @@ def _roots(a, eta, m, escape):
         if s0 == s_t:
             theta = theta0
         else:
-            theta, escaped, stalled = _continue(theta0, s0, s_t, a, "s", escape=escape)
-            theta, escaped, merged = _settle_stalled(theta, escaped, stalled, a, eta, escape)
-            theta, merged = theta[~escaped], merged[~escaped]
+            theta, merged = _follow(theta0, s0, s_t, a, "s", eta, escape)
     if eta > 0.0:  # eta = 0: the taut-string roots n pi are exact as they are
         theta[~merged] = _polish(theta[~merged], a, eta)  # a merged pair is solved as one
     order = _frequency_order_index(theta)
@@ -387,6 +383,14 @@ def _roots(a, eta, m, escape):
     _check_distinct(theta[~merged], a, eta)
     gamma = non_oscillatory_wavenumber(a, eta) if eta > 2.0 else None
     return theta, gamma
+
+
+def _follow(theta0, p0, p1, a, form, eta, escape):
+    """Continue the roots from p0 to p1 (:func:`_continue`), finish the stalled branches and
+    drop the escaped ones; returns the roots and the mask of those solved as merged pairs."""
+    theta, escaped, stalled = _continue(theta0, p0, p1, a, form, escape=escape)
+    theta, escaped, merged = _settle_stalled(theta, escaped, stalled, a, eta, escape)
+    return theta[~escaped], merged[~escaped]
 
 
 def _settle_stalled(theta, escaped, stalled, a, eta, escape):

@@ -321,19 +321,14 @@ def assemble(params: Params, case: str, n_modes: int | None = None, method: str 
     if case in ("2.ii", "2.iii"):
         Phi[co.n[:, None] != co.n[None, :]] = 0.0  # modal coupling neglected: pairs k separately
     Lam = co.eigenvalue
-    derivative = case == "full" and all(b.method in ("exact", "string") for b in bases)
-    if co.gram is not None:  # a near-defective pair: J and M have 2x2 blocks (docs: theory)
-        GinvPhi = np.linalg.solve(co.gram, Phi)
-        if derivative:
-            return GallopingSystem(case, co, Lam, np.zeros_like(Phi), Phi, params, norms, GinvPhi, co.state)
-        return GallopingSystem(case, co, Lam, -GinvPhi @ co.state, Phi, params, norms, None, co.state)
-    if derivative:
+    # G^-1 Phi_hat; with a near-defective pair G and J have 2x2 blocks (docs: theory)
+    GinvPhi = Phi / co.g[:, None] if co.gram is None else np.linalg.solve(co.gram, Phi)
+    if case == "full" and all(b.method in ("exact", "string") for b in bases):
         # every coordinate of a complete exact basis: the derivative form (docs: theory,
         # truncation of the modal velocity) keeps the quasi-static share of the modes left out
-        B = Phi / co.g[:, None]
-        return GallopingSystem(case, co, Lam, np.zeros_like(Phi), Phi, params, norms, B)
-    A = -(Phi / co.g[:, None]) * Lam[None, :]
-    return GallopingSystem(case, co, Lam, A, Phi, params, norms)
+        return GallopingSystem(case, co, Lam, np.zeros_like(Phi), Phi, params, norms, GinvPhi, co.state)
+    A = -(GinvPhi * Lam[None, :] if co.state is None else GinvPhi @ co.state)
+    return GallopingSystem(case, co, Lam, A, Phi, params, norms, None, co.state)
 
 
 # ---------------------------------------------------------------------------------------
