@@ -1,7 +1,8 @@
 """gallopkit: galloping of stay cables with viscous dampers.
 
 Complex mode shapes, modal and plane coupling, aerodynamic coefficients and wind speed
-varying along the cable (the paper in ``shared/paper``; formulation in ``theory.md``).
+varying along the cable (the paper "Galloping analysis of a stay cable with an attached
+viscous damper considering complex modes"; derivations beyond it in ``docs/theory.md``).
 
 Top-level API: :func:`load_params`, :func:`cable_modes`, :func:`eigenvalues`,
 :func:`critical_wind_speed`, :func:`save`, :func:`open`.

@@ -30,9 +30,10 @@ from .params import Params, params_to_yaml
 
 __all__ = ["Artefacts", "FigureFiles", "read_table", "PAPER_CITATION"]
 
-#: The paper the workbook recreates (its stored text in shared/paper names no authors).
+#: The paper the workbook recreates, by its title (the text available to the project names
+#: no authors, journal or year, so none is given).
 PAPER_CITATION = ("Galloping analysis of a stay cable with an attached viscous damper considering "
-                  "complex modes (the paper in shared/paper; equations restored in theory.md)")
+                  "complex modes (title; authors, journal and year not established)")
 
 
 def _version() -> str:
