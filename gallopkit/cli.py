@@ -1,4 +1,4 @@
-"""Command line: ``gallopkit modes | tune | critical | eigenvalues | sweep | run``.
+"""Command line: ``gallopkit modes | tune | critical | rose | eigenvalues | sweep | bridge | run``.
 
 Bad input exits with status 2 and one line on stderr naming the parameter, its value and
 what is allowed; no traceback.
@@ -231,6 +231,39 @@ def _cmd_sweep(args):
     return 0
 
 
+def _cmd_bridge(args):
+    from .bridges import load_bridge, run_bridge, summary_rows, summary_text
+    from .bridges.spec import cable_table_csv
+
+    if args.workers is not None:
+        if args.scheduler is not None:
+            raise ParameterError(f"--workers = {args.workers}: applies to the local cluster only; with --scheduler "
+                                 "the scheduler's workers are used")
+        if not 0 <= args.workers <= MAX_WORKERS:
+            raise ParameterError(f"--workers = {args.workers}: allowed is 0 <= workers <= {MAX_WORKERS} "
+                                 "(0: in this process, no cluster)")
+    bridge = load_bridge(args.params, args.overrides)
+    if args.cables:
+        print(cable_table_csv(bridge.stays, bridge.cables_source), end="")
+        return 0
+    if args.output is None:
+        raise ParameterError("bridge: -o FILE.nc is required (or --cables to print the cable table)")
+    _output(args.output)
+    ds = run_bridge(bridge, output=args.output, workers=args.workers, scheduler=args.scheduler,
+                    resume=args.resume, progress=not args.no_progress)
+    if args.json:
+        print(json.dumps(summary_rows(ds), indent=1))
+        return 0
+    ok = ds.status.values == 0
+    meets = int((ds.meets_design.values == 1).sum())
+    sized = int((ok & ~(ds.required_coefficient.isnull().values)).sum())
+    print(summary_text(ds))
+    print(f"wrote {args.output}: {ds.sizes['cable']} stays x {ds.sizes['yaw']} yaws; {meets} meet the design as "
+          f"installed; a damper at the allowed position meets it on {sized}; {int((~ok).sum())} stay(s) failed "
+          "(status 1, failure_reason)")
+    return 0
+
+
 def _cmd_run(args):
     from .workbook.pipeline import run
 
@@ -291,6 +324,21 @@ def build_parser():
                    help="continue the interrupted sweep of FILE.nc from the slabs in FILE.nc.partial")
     w.add_argument("-o", "--output", required=True, metavar="FILE.nc")
     w.set_defaults(func=_cmd_sweep)
+
+    b = sub.add_parser("bridge", help="every stay of a bridge: critical speeds over yaw, Scruton numbers, "
+                                      "damper sizing (dask.distributed)")
+    b.add_argument("params", metavar="PARAMS", help="bridge study file (YAML), e.g. params/bridges/example_fan.yaml")
+    b.add_argument("--set", dest="overrides", action="append", default=[], metavar="KEY=VALUE",
+                   help="override a key of the bridge file, e.g. design.wind_speed=50")
+    b.add_argument("--workers", type=int, default=None, help="local workers (default: one per core; 0: no cluster)")
+    b.add_argument("--scheduler", default=None, metavar="ADDRESS", help="existing scheduler, e.g. tcp://host:8786")
+    b.add_argument("--resume", action="store_true",
+                   help="continue the interrupted run of FILE.nc from the stays in FILE.nc.partial")
+    b.add_argument("--no-progress", action="store_true", help="no progress bar")
+    b.add_argument("--json", action="store_true", help="print the per-stay summary as a JSON list only")
+    b.add_argument("--cables", action="store_true", help="print the stays' cable table (CSV) and stop")
+    b.add_argument("-o", "--output", default=None, metavar="FILE.nc")
+    b.set_defaults(func=_cmd_bridge)
 
     r = sub.add_parser("run", help="regenerate the results (notebooks through papermill)")
     r.add_argument("--only", action="extend", nargs="+", metavar="NAME",

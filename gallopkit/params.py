@@ -1050,9 +1050,10 @@ def _yaml_load(text: str) -> Any:
 
 # ----------------------------------------------------------------------------------------
 # Validation messages
-def _model_at(loc: tuple) -> type[BaseModel] | None:
-    """The pydantic model class that holds the location `loc` (for unknown-key messages)."""
-    model: Any = Params
+def _model_at(loc: tuple, root: type[BaseModel] | None = None) -> type[BaseModel] | None:
+    """The pydantic model class that holds the location `loc` (for unknown-key messages),
+    from `root` (default :class:`Params`)."""
+    model: Any = Params if root is None else root
     for part in loc[:-1]:
         if isinstance(part, int):
             continue
@@ -1117,14 +1118,16 @@ _KIND_TEXT = {
 }
 
 
-def _format_error(exc: ValidationError) -> str:
+def _format_error(exc: ValidationError, root: type[BaseModel] | None = None, prefix: str = "") -> str:
+    """One line for the first (ranked) error of `exc`: the dotted key (after `prefix`), the
+    value and what is allowed; `root` is the model validated (default :class:`Params`)."""
     errors = exc.errors(include_url=False)
     err = min(errors, key=_rank)  # an unknown key (a typo) before the required key it misses
     loc = _clean_loc(err["loc"])
-    key = _dotted(loc) or "<top level>"
+    key = prefix + (_dotted(loc) or "") or "<top level>"
     kind = err["type"]
     value = err.get("input")
-    model = _model_at(loc) if loc else None
+    model = _model_at(loc, root) if loc else None
     field = model.model_fields.get(loc[-1]) if model is not None and isinstance(loc[-1], str) else None
     if kind == "missing":
         return f"{key}: required key is missing"
@@ -1142,7 +1145,7 @@ def _format_error(exc: ValidationError) -> str:
         return f"{key} = {_short(value)}: {msg}"
     msg = _KIND_TEXT.get(kind, err["msg"])
     if kind in ("model_type", "model_attributes_type", "dict_type") and field is not None:
-        sub = _model_at((*loc, "x"))
+        sub = _model_at((*loc, "x"), root)
         if sub is not None:
             msg += f" ({', '.join(sub.model_fields)})"
     if kind == "literal_error" and isinstance(value, str):

@@ -447,8 +447,10 @@ class _Partial:
     16 hex digits of its SHA-256, so a damaged one is recognised and computed again) and
     ``lock`` (flock: one sweep at a time writes it)."""
 
-    def __init__(self, output: Path, identity: dict):
+    def __init__(self, output: Path, identity: dict, kind: str = "sweep"):
         self.output = output
+        self.kind = kind  # the run's name in messages: 'sweep' or 'bridge'
+
         self.dir = Path(f"{output}.partial")
         self.identity = identity
         self.fd = None
@@ -467,7 +469,7 @@ class _Partial:
                 fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
             except BlockingIOError:
                 os.close(fd)
-                raise ParameterError(f"output {self.output}: another gallopkit sweep is writing it now "
+                raise ParameterError(f"output {self.output}: another gallopkit {self.kind} is writing it now "
                                      f"(its partial results are in {self.dir})") from None
             try:
                 same = os.path.samestat(os.fstat(fd), os.stat(lock))
@@ -526,7 +528,7 @@ class _Partial:
         n = None if manifest is None else manifest.get("n_slabs")
         if not resume:
             if manifest is not None or slabs:
-                print(f"gallopkit: replacing the partial sweep {self.dir} left by an earlier run "
+                print(f"gallopkit: replacing the partial {self.kind} {self.dir} left by an earlier run "
                       f"({len(slabs)}{'' if n is None else f' of {n}'} slab(s) done; --resume would continue it)",
                       file=sys.stderr, flush=True)
             self._clear()
@@ -535,7 +537,7 @@ class _Partial:
             if slabs:
                 raise ParameterError(f"{self.dir}: cannot resume it, its manifest.json is missing or damaged; "
                                      "run without --resume to start again")
-            print(f"gallopkit: no partial sweep of {self.output} to resume; starting from the beginning",
+            print(f"gallopkit: no partial {self.kind} of {self.output} to resume; starting from the beginning",
                   file=sys.stderr, flush=True)
             self._clear()
             return
@@ -548,7 +550,7 @@ class _Partial:
                 p.unlink()
         self.slab_rows = int(manifest["slab_rows"])
         self.done = {k: p for k, p in slabs.items() if k < int(manifest["n_slabs"])}
-        print(f"gallopkit: resuming the sweep from {self.dir}: {len(self.done)} of {manifest['n_slabs']} "
+        print(f"gallopkit: resuming the {self.kind} from {self.dir}: {len(self.done)} of {manifest['n_slabs']} "
               "slab(s) done", file=sys.stderr, flush=True)
 
     # --- this run -----------------------------------------------------------------------

@@ -1,0 +1,318 @@
+"""A whole bridge on dask.distributed: one task per stay, results streamed to disk, resumable
+(docs/bridges.md; ``gallopkit bridge``).
+
+:func:`run_bridge` computes every stay (:func:`gallopkit.bridges.stay.solve_stay`) on a
+:class:`distributed.LocalCluster` of its own, on an existing scheduler (any
+dask.distributed deployment: dask-jobqueue, Kubernetes), or in this process
+(``workers=0``). A few stays are in flight at a time; each finished stay is written at
+once to ``OUTPUT.partial/`` (one checksummed slab a stay, the store of
+:mod:`gallopkit.sweep`), so the client's memory does not grow with the bridge and an
+interrupted run keeps the stays it finished: ``resume=True`` continues from them, and
+the file is then the same, byte for byte, as that of an uninterrupted run. A stay whose
+computation raises is recorded (``status`` 1, ``failure_reason``) and the others complete.
+"""
+from __future__ import annotations
+
+import os
+import sys
+from pathlib import Path
+
+import numpy as np
+import xarray as xr
+
+from .. import __version__, references
+from ..dataset import interruptible, remove_stale, save, uninterrupted
+from ..params import ParameterError
+from ..sweep import _client, _close, _Partial
+from .spec import Bridge, cable_table_csv
+from .stay import STAY_VARIABLES, failed_stay, solve_stay, stay_shapes
+
+__all__ = ["run_bridge", "bridge_dataset", "summary_rows", "summary_text"]
+
+#: Stays in flight per worker.
+_PER_WORKER = 2
+
+_ATTRS = {
+    "critical_wind_speed": {"units": "m s-1", "long_name": "critical U(z_e) with the installed damper "
+                                                           "(NaN: stable up to the search limit, or failed)"},
+    "system_mode": {"units": "1", "long_name": "system mode that goes unstable", "flag_values": -1,
+             "flag_meanings": "stable_in_range"},
+    "structural_mode": {"units": "1", "long_name": "dominant structural mode at onset", "flag_values": -1,
+                        "flag_meanings": "stable_in_range"},
+    "critical_plane": {"long_name": "dominant plane at onset ('' where stable)"},
+    "frequency": {"units": "Hz", "long_name": "damped frequency at onset"},
+    "unstable_at_start": {"units": "1", "long_name": "unstable already at analysis.wind_speed.start "
+                                                     "(a Reynolds-dependent table)"},
+    "damping_ratio": {"units": "1", "long_name": "modal damping ratio with the installed damper (inherent included)"},
+    "scruton_number": {"units": "1", "long_name": "Scruton number m zeta/(rho D^2) with the installed damper"},
+    "lowest_critical_speed": {"units": "m s-1", "long_name": "lowest critical U(z_e) over yaw and case"},
+    "governing_yaw": {"units": "deg", "long_name": "yaw of the lowest critical speed"},
+    "governing_case": {"long_name": "case of the lowest critical speed"},
+    "meets_design": {"units": "1", "long_name": "installed damper meets design (1), not (0), failed (-1)"},
+    "meets_galloping": {"units": "1", "long_name": "no galloping below design.wind_speed at any yaw"},
+    "meets_scruton": {"units": "1", "long_name": "every checked mode has Sc >= design.scruton_min"},
+    "allowed_position": {"units": "1", "long_name": "d/L the sizing may use"},
+    "optimal_coefficient": {"units": "N s m-1", "long_name": "Krenk optimum of mode 1 at the allowed position"},
+    "sizing_coefficient": {"units": "N s m-1", "long_name": "damper coefficients of the sizing grid"},
+    "sizing_critical_speed": {"units": "m s-1", "long_name": "lowest critical U(z_e) over the cases, per yaw, "
+                                                             "with the sized damper"},
+    "sizing_min_scruton": {"units": "1", "long_name": "least Scruton number of the checked modes, sized damper"},
+    "required_coefficient": {"units": "N s m-1", "long_name": "smallest damper coefficient at the allowed "
+                                                              "position that meets the design (NaN: none can)"},
+    "governing_criterion": {"long_name": "criterion that sizes the damper: galloping, scruton, both, none"},
+    "sizing_note": {"long_name": "why no damper can, or that the grid's smallest already does"},
+    "bisection_steps": {"units": "1", "long_name": "bisection steps of the sizing refinement"},
+    "status": {"units": "1", "long_name": "the stay's computation: 0 ok, 1 failed (see failure_reason)",
+               "flag_values": np.array([0, 1], np.int8), "flag_meanings": "ok failed"},
+    "failure_reason": {"long_name": "why the stay's computation failed ('' where it did not)"},
+}
+_INPUTS = {"length": "m", "tension": "N", "mass_per_length": "kg m-1", "width": "m", "inclination": "deg",
+           "anchorage_height": "m"}
+
+
+def _safe(bridge: Bridge, i: int) -> dict:
+    """solve_stay, a failure recorded with its reason (never raised to the client)."""
+    try:
+        return solve_stay(bridge, i)
+    except (KeyboardInterrupt, SystemExit):
+        raise
+    except Exception as exc:  # noqa: BLE001 - any error of one stay is that stay's result
+        return failed_stay(bridge, f"{type(exc).__name__}: {exc}")
+
+
+def _identity(bridge: Bridge) -> dict:
+    text = bridge.to_yaml() + "\n# stays\n" + cable_table_csv(bridge.stays, bridge.cables_source)
+    return {"gallopkit_version": __version__, "case": "bridge", "params": text, "grid": []}
+
+
+def run_bridge(bridge: Bridge, *, output=None, workers: int | None = None, scheduler: str | None = None,
+               resume: bool = False, progress: bool = False) -> xr.Dataset:
+    """Every stay of `bridge` (module docstring).
+
+    Parameters
+    ----------
+    bridge : Bridge
+        From :func:`gallopkit.bridges.load_bridge`.
+    output : path, optional
+        netCDF file, written (checksummed, atomically) when every stay is done; meanwhile
+        the finished stays are in ``OUTPUT.partial/``.
+    workers : int, optional
+        Workers of a local cluster (default one per core); 0 computes in this process.
+    scheduler : str, optional
+        Address of an existing dask.distributed scheduler (``tcp://host:8786``).
+    resume : bool
+        Continue the interrupted run of `output` from its finished stays (the inputs must
+        be the same).
+    progress : bool
+        A progress bar on stderr.
+
+    Returns
+    -------
+    xarray.Dataset
+        :func:`bridge_dataset`.
+    """
+    if resume and output is None:
+        raise ParameterError("resume: give the output file of the interrupted bridge run")
+    if workers is not None and scheduler is not None:
+        raise ParameterError(f"workers = {workers}: applies to a local cluster only; with a scheduler its "
+                             "workers are used")
+    with interruptible():
+        store = None
+        if output is not None:
+            output = Path(output)
+            remove_stale(output.parent, output.name)
+            store = _Partial(output, _identity(bridge), kind="bridge")
+            store.acquire(resume)
+        try:
+            results = _compute(bridge, store, workers, scheduler, progress)
+            ds = bridge_dataset(bridge, results)
+            if output is not None:
+                with uninterrupted():
+                    save(ds, output)
+                    store.remove()
+            return ds
+        except BaseException:
+            if store is not None:
+                store.discard_if_empty()
+            raise
+        finally:
+            if store is not None:
+                store.release()
+
+
+def _compute(bridge: Bridge, store, workers, scheduler, progress) -> list[dict]:
+    n = len(bridge.stays)
+    done: dict[int, dict] = {}
+    if store is not None:
+        store.begin(slab_rows=1, n_rows=n)
+        for k in list(store.done):
+            slab = store.load(k)
+            if slab is None or set(slab) != set(STAY_VARIABLES):
+                print(f"gallopkit: stay {k} in {store.dir} is damaged; computing it again", file=sys.stderr,
+                      flush=True)
+                store.done.pop(k)
+            else:
+                done[k] = slab
+    todo = [i for i in range(n) if i not in done]
+    bar = None
+    if progress:
+        from tqdm.auto import tqdm
+
+        bar = tqdm(total=n, initial=n - len(todo), unit="stay", desc="bridge", file=sys.stderr)
+
+    def keep(i, res):
+        res = {k: np.asarray(v) for k, v in res.items()}
+        if store is not None:
+            store.store(i, res)  # on disk at once: an interruption keeps it
+            done[i] = None  # loaded again at the end: the client holds no more than the stays in flight
+        else:
+            done[i] = res
+        if bar is not None:
+            bar.update(1)
+
+    try:
+        if workers == 0 and scheduler is None:
+            for i in todo:
+                keep(i, _safe(bridge, i))
+        elif todo:
+            _distributed(bridge, todo, workers, scheduler, keep)
+    finally:
+        if bar is not None:
+            bar.close()
+    out = []
+    for i in range(n):
+        res = done[i] if done.get(i) is not None else store.load(i)
+        if res is None:
+            raise ParameterError(f"{store.dir}: the stored result of stay {bridge.stays[i].id} was damaged while "
+                                 "the bridge ran; run it again with --resume")
+        out.append(res)
+    return out
+
+
+def _distributed(bridge, todo, workers, scheduler, keep) -> None:
+    from distributed import as_completed
+
+    client, cluster = _client(workers if workers is not None else (os.cpu_count() or 1), scheduler)
+    try:
+        n_workers = max(1, len(client.scheduler_info()["workers"]))
+        shared = client.scatter(bridge, broadcast=True)
+        queue = list(todo)
+        flight = {}
+
+        def submit():
+            i = queue.pop(0)
+            fut = client.submit(_safe, shared, i, pure=False)
+            flight[fut] = i
+
+        for _ in range(min(len(queue), _PER_WORKER * n_workers + 1)):
+            submit()
+        pending = as_completed(list(flight), loop=client.loop)
+        for fut in pending:
+            i = flight.pop(fut)
+            try:
+                res = fut.result()
+            except (KeyboardInterrupt, SystemExit):
+                raise
+            except Exception as exc:  # noqa: BLE001 - a worker died under this stay
+                res = failed_stay(bridge, f"{type(exc).__name__} on the cluster: {exc}")
+            fut.release()
+            keep(i, res)
+            if queue:
+                submit()
+                pending.add(list(flight)[-1])
+    finally:
+        _close(client, cluster)
+
+
+def bridge_dataset(bridge: Bridge, results: list[dict]) -> xr.Dataset:
+    """The bridge's dataset from the stays' arrays, in stay order (docs/bridges.md, the dataset).
+
+    dims ``cable`` (the stay ids), ``yaw`` [deg], ``mode`` (1..N), ``plane`` (x, y),
+    ``coefficient`` (the sizing grid, as multiples of c_opt,1) and ``case`` when
+    ``analysis.cases`` has more than one.
+    """
+    sizes = stay_shapes(bridge)
+    one_case = sizes["case"] == 1
+    data = {}
+    for name, (dims, dt, _fill) in STAY_VARIABLES.items():
+        arr = np.stack([np.asarray(r[name]).astype(dt) for r in results])
+        d = ("cable", *dims)
+        if one_case and "case" in dims:
+            arr = arr.take(0, axis=1 + dims.index("case"))
+            d = tuple(x for x in d if x != "case")
+        data[name] = (d, arr, _ATTRS[name])
+    for col, unit in _INPUTS.items():
+        data[col] = ("cable", np.array([s.cable[col] for s in bridge.stays], float), {"units": unit})
+    coords = {
+        "cable": ("cable", np.array([s.id for s in bridge.stays]), {"long_name": "stay id"}),
+        "yaw": ("yaw", bridge.yaws, {"units": "deg", "long_name": "yaw from the stay's vertical plane (90 = normal)"}),
+        "mode": ("mode", np.arange(1, sizes["mode"] + 1), {"long_name": "structural mode n of each plane"}),
+        "plane": ("plane", np.array(["x", "y"]), {}),
+        "coefficient": ("coefficient", bridge.design.coefficients.factors(),
+                        {"units": "1", "long_name": "sizing coefficient over c_opt,1 (Krenk optimum of mode 1)"}),
+    }
+    if not one_case:
+        coords["case"] = ("case", np.array(bridge.cases), {})
+    an = bridge.study["analysis"]
+    attrs = {
+        "title": f"gallopkit bridge: {bridge.name}",
+        "gallopkit_version": __version__,
+        "bridge": bridge.to_yaml(),
+        "cables_source": bridge.cables_source,
+        "cases": " ".join(bridge.cases),
+        "modal_method": an["modal_method"],
+        "n_modes": int(an["n_modes"]),
+        "search_limit_m_s": float(an["wind_speed"]["stop"]),
+        "design_wind_speed_m_s": float(bridge.design.wind_speed),
+        "scruton_min": float(bridge.design.scruton_min),
+        "reference": "; ".join(references.full(k) for k in (references.PAPER_KEY, "krenk2000", "pti_dc45_2018")),
+    }
+    return xr.Dataset(data, coords=coords, attrs=attrs)
+
+
+def summary_rows(ds: xr.Dataset) -> list[dict]:
+    """One dict per stay (the text table and ``--json``)."""
+    def num(x):
+        x = float(x)
+        return None if np.isnan(x) else x
+
+    rows = []
+    for k, sid in enumerate(ds.cable.values):
+        v = {n: ds[n].values[k] for n in ("length", "inclination", "lowest_critical_speed", "governing_yaw",
+                                            "meets_design", "required_coefficient", "optimal_coefficient",
+                                            "governing_criterion", "sizing_note", "status", "failure_reason")}
+        sc = ds.scruton_number.values[k]
+        rows.append({
+            "id": str(sid), "length": num(v["length"]), "inclination": num(v["inclination"]),
+            "lowest_critical_speed": num(v["lowest_critical_speed"]), "governing_yaw": num(v["governing_yaw"]),
+            "min_scruton": num(np.nanmin(sc)) if np.isfinite(sc).any() else None,
+            "meets_design": None if int(v["meets_design"]) < 0 else bool(v["meets_design"]),
+            "required_coefficient": num(v["required_coefficient"]),
+            "required_over_optimal": (num(v["required_coefficient"] / v["optimal_coefficient"])
+                                      if np.isfinite(v["required_coefficient"]) else None),
+            "governing_criterion": str(v["governing_criterion"]), "sizing_note": str(v["sizing_note"]),
+            "status": "ok" if int(v["status"]) == 0 else "failed", "failure_reason": str(v["failure_reason"]),
+        })
+    return rows
+
+
+def summary_text(ds: xr.Dataset) -> str:
+    """The per-stay summary as a text table."""
+    def f(x, fmt):
+        return "-" if x is None else format(x, fmt)
+
+    head = (f"{'stay':<10} {'L [m]':>7} {'incl':>5} {'U_cr,min':>8} {'at yaw':>6} {'Sc_min':>7} {'meets':>5} "
+            f"{'c_req [kN s/m]':>14} {'c/c_opt1':>8}  governs")
+    lines = [head, "-" * len(head)]
+    for r in summary_rows(ds):
+        if r["status"] != "ok":
+            lines.append(f"{r['id']:<10} failed: {r['failure_reason']}")
+            continue
+        creq = None if r["required_coefficient"] is None else r["required_coefficient"] / 1e3
+        meets = "-" if r["meets_design"] is None else ("yes" if r["meets_design"] else "no")
+        low = "stable" if r["lowest_critical_speed"] is None else f(r["lowest_critical_speed"], "8.2f")
+        gov = r["governing_criterion"] + (f" ({r['sizing_note']})" if r["sizing_note"] else "")
+        lines.append(f"{r['id']:<10} {f(r['length'], '7.1f')} {f(r['inclination'], '5.1f')} {low:>8} "
+                     f"{f(r['governing_yaw'], '6.0f')} {f(r['min_scruton'], '7.2f')} {meets:>5} "
+                     f"{f(creq, '14.1f')} {f(r['required_over_optimal'], '8.3f')}  {gov}")
+    return "\n".join(lines)

@@ -1,0 +1,490 @@
+r"""A bridge study file: the stays (a cable table or a geometry generator), the design
+criteria, and the study sections every stay shares (docs/bridges.md).
+
+.. code-block:: yaml
+
+    name: example-fan-bridge
+    bridge:
+      cables: example_cables.csv     # one row per stay, relative to this file; or
+      geometry: {...}                # a fan generator (gallopkit.bridges.geometry)
+    cable: {structural_damping_ratio: 0.0005}   # optional: defaults of the optional columns
+    design:
+      wind_speed: 45.0               # m/s at the reference height: no stay may gallop below it
+      scruton_min: 10.0              # PTI DC45.1 / FHWA-HRT-05-083
+      yaw: {start: 0.0, stop: 180.0, count: 19}
+      damper_position: 0.02          # d/L, or {height: 2.5} m above the deck anchorage
+      coefficients: {start: 0.01, stop: 1.0, count: 20}   # x the Krenk optimum of mode 1
+    dampers: [...]                   # the installed damper law (as any study file)
+    wind: {...}
+    aerodynamics: {...}
+    analysis: {...}
+
+Every stay becomes one :class:`gallopkit.params.Params`: its row's cable, the file's
+``cable`` defaults for what the row leaves out, and the shared sections. A stay without
+damper columns takes the file's ``dampers`` as written (positions as d/L, ``optimal``
+resolved for its own cable); with ``damper_position`` and ``damper_coefficient`` the
+file's damper law is moved there with that coefficient.
+"""
+from __future__ import annotations
+
+import csv
+import io
+import math
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Literal, Union
+
+import numpy as np
+from pydantic import Field, ValidationError, model_validator
+
+from ..params import (MAX_WIND_SPEED, CableParams, ParameterError, Params, _format_error, _Model, _apply_items,
+                      _file_name, _g, _InputError, _input_text, _override_items, _parse_yaml, _range, _read_text,
+                      _resolve_table, _short, _yaml_error_text, parse_params)
+
+__all__ = ["Bridge", "Stay", "DesignParams", "load_bridge", "read_cable_table", "cable_table_csv",
+           "CABLE_COLUMNS", "MAX_STAYS"]
+
+#: Most stays of one bridge.
+MAX_STAYS = 2000
+
+#: The columns of a cable table and their units (a header cell may carry the unit in
+#: brackets, ``length [m]``, which must then be this one). The first seven are required.
+CABLE_COLUMNS = {
+    "id": None,
+    "length": "m",
+    "tension": "N",
+    "mass_per_length": "kg/m",
+    "width": "m",
+    "inclination": "deg",
+    "anchorage_height": "m",
+    "bending_stiffness": "N m2",
+    "axial_stiffness": "N",
+    "damper_position": "d/L",
+    "damper_coefficient": "N s/m",
+    "structural_damping_ratio": "-",
+}
+_REQUIRED = tuple(list(CABLE_COLUMNS)[:7])
+_CABLE_FIELDS = ("length", "tension", "mass_per_length", "width", "inclination", "anchorage_height",
+                 "bending_stiffness", "axial_stiffness", "structural_damping_ratio")
+_SECTION_KEYS = ("name", "description", "bridge", "cable", "design", "dampers", "wind", "aerodynamics", "analysis")
+
+
+class YawRange(_Model):
+    """Evenly spaced yaws [deg] from each stay's vertical plane (90 = normal to it)."""
+
+    start: float = _range(-360.0, 360.0, unit="deg", description="First yaw")
+    stop: float = _range(-360.0, 360.0, unit="deg", description="Last yaw (included)")
+    count: int = _range(1, 721, integer=True, description="Yaws")
+
+    @model_validator(mode="after")
+    def _span(self):
+        if self.count == 1 and self.stop != self.start:
+            raise ValueError(f"design.yaw: count = 1 takes start only (start = {_g(self.start)}, "
+                             f"stop = {_g(self.stop)}); give stop = start or count >= 2")
+        if self.count > 1 and self.stop <= self.start:
+            raise ValueError(f"design.yaw: stop = {_g(self.stop)} must exceed start = {_g(self.start)}")
+        return self
+
+    def values(self) -> np.ndarray:
+        return np.linspace(self.start, self.stop, self.count)
+
+
+class DamperHeight(_Model):
+    """A damper position given as a height above the deck anchorage [m]: d = h / sin(inclination)."""
+
+    height: float = _range(0.0, 1e3, gt=True, unit="m", description="Height of the damper above the deck anchorage")
+
+
+class CoefficientGrid(_Model):
+    r"""The damper coefficients of the sizing, as multiples of the Krenk optimum of mode 1 at
+    the allowed position, :math:`c_{opt,1} = \sqrt{Tm}/(\pi\,d/L)` (docs/theory.md (42)),
+    log-spaced; the smallest that meets the design is then refined by bisection to `rtol`."""
+
+    start: float = _range(1e-4, 1e3, gt=True, description="Smallest multiple of c_opt,1")
+    stop: float = _range(1e-4, 1e3, gt=True, description="Largest multiple of c_opt,1")
+    count: int = _range(2, 200, integer=True, description="Coefficients of the grid")
+    rtol: float = _range(1e-6, 0.5, description="Relative tolerance of the refined coefficient")
+
+    @model_validator(mode="after")
+    def _span(self):
+        if self.stop <= self.start:
+            raise ValueError(f"design.coefficients: stop = {_g(self.stop)} must exceed start = {_g(self.start)}")
+        return self
+
+    def factors(self) -> np.ndarray:
+        return np.geomspace(self.start, self.stop, self.count)
+
+
+class DesignParams(_Model):
+    """What every stay must meet, and the damper the sizing may use (docs/bridges.md)."""
+
+    wind_speed: float = _range(0.0, MAX_WIND_SPEED, gt=True, unit="m/s",
+                               description="Design U(z_e): no stay may gallop below it at any yaw")
+    scruton_min: float = _range(0.0, 1e4, default=10.0,
+                                description="Least Scruton number m zeta/(rho D^2) of every checked mode "
+                                            "(PTI DC45.1-18, FHWA-HRT-05-083: 10)")
+    scruton_modes: int | None = _range(1, 400, integer=True, default=None,
+                                       description="Modes 1..n of each damped plane the Scruton limit applies to "
+                                                   "(default: every retained mode)")
+    yaw: YawRange = Field(default_factory=lambda: YawRange(start=0.0, stop=180.0, count=19))
+    damper_position: Union[float, DamperHeight] = Field(
+        description="Where the sized damper may sit: d/L (0 < d/L < 0.5) or {height: h} in m above the deck")
+    coefficients: CoefficientGrid = Field(
+        default_factory=lambda: CoefficientGrid(start=0.01, stop=1.0, count=20, rtol=0.01))
+
+    @model_validator(mode="after")
+    def _position(self):
+        a = self.damper_position
+        if isinstance(a, float) and not 0.0 < a < 0.5:
+            raise ValueError(f"design.damper_position = {_g(a)}: allowed is 0 < d/L < 0.5, or {{height: h}} in m")
+        return self
+
+
+class FanGeometry(_Model):
+    """Inputs of the fan generator (:func:`gallopkit.bridges.geometry.fan_stays`)."""
+
+    type: Literal["fan"] = "fan"
+    pylons: int = _range(1, 10, integer=True, description="Pylons")
+    main_span: float = _range(10.0, 5000.0, unit="m", description="Main span between two pylons (or the span "
+                                                                    "of a single pylon's long side)")
+    side_span: float = _range(10.0, 5000.0, unit="m", description="Side span, pylon to pier")
+    stays_per_side: int = _range(1, 200, integer=True, description="Stays on each side of a pylon, per plane")
+    first_anchor: float = _range(0.0, 1000.0, gt=True, unit="m",
+                                 description="Deck distance from the pylon to the first (shortest) stay")
+    main_spacing: float = _range(0.5, 100.0, unit="m", description="Deck anchor spacing in the main span")
+    side_spacing: float = _range(0.5, 100.0, unit="m", description="Deck anchor spacing in the side span")
+    pylon_anchor_bottom: float = _range(1.0, 1000.0, unit="m",
+                                        description="Height above the deck of the lowest pylon anchorage")
+    pylon_anchor_top: float = _range(1.0, 1000.0, unit="m",
+                                     description="Height above the deck of the highest pylon anchorage")
+    deck_height: float = _range(0.0, 1000.0, unit="m", description="Deck (lower anchorage) above the ground")
+    deck_load: float = _range(1e3, 1e7, unit="N/m", description="Dead load of the deck per length")
+    cable_planes: int = _range(1, 4, integer=True, default=1,
+                               description="Planes of stays sharing the deck load (the table lists one plane)")
+    strand_area: float = _range(1e-5, 1e-2, unit="m2", description="Steel area of one strand")
+    strand_breaking_load: float = _range(1e3, 1e7, unit="N", description="Breaking load of one strand")
+    strand_mass: float = _range(0.1, 100.0, unit="kg/m", description="Mass per length of one strand")
+    utilisation: float = _range(0.05, 0.8, description="Dead-load tension over the breaking load of the stay")
+    mass_factor: float = _range(1.0, 3.0, default=1.0,
+                                description="Stay mass over the strands' mass (sheath, wax, pipe)")
+    diameter_per_sqrt_strand: float = _range(1e-3, 1.0, unit="m",
+                                             description="Outer diameter of the stay pipe per sqrt(strands)")
+    source: str = Field(min_length=1, description="Where the inputs come from (and which are illustrative)")
+
+    @model_validator(mode="after")
+    def _fits(self):
+        if self.pylon_anchor_top < self.pylon_anchor_bottom:
+            raise ValueError(f"bridge.geometry: pylon_anchor_top = {_g(self.pylon_anchor_top)} must not lie below "
+                             f"pylon_anchor_bottom = {_g(self.pylon_anchor_bottom)}")
+        n = self.stays_per_side
+        for side, span, s in (("main", 0.5 * self.main_span if self.pylons > 1 else self.main_span,
+                               self.main_spacing), ("side", self.side_span, self.side_spacing)):
+            reach = self.first_anchor + (n - 1) * s
+            if reach > span:
+                raise ValueError(f"bridge.geometry: {n} stays from {_g(self.first_anchor)} m at "
+                                 f"{_g(s)} m spacing reach {_g(reach)} m, beyond the {side} span's "
+                                 f"{_g(span)} m{' (half the main span)' if side == 'main' and self.pylons > 1 else ''}")
+        return self
+
+
+class BridgeSection(_Model):
+    """``bridge:``: the stays, from a cable table (a CSV file) or a generator."""
+
+    cables: str | None = Field(None, min_length=1, description="Cable table CSV, relative to the study file")
+    geometry: FanGeometry | None = None
+
+    @model_validator(mode="after")
+    def _one(self):
+        if (self.cables is None) == (self.geometry is None):
+            raise ValueError("bridge: give cables (a cable table file) or geometry (a generator), "
+                             f"{'not both' if self.cables is not None else 'one of them'}")
+        return self
+
+
+class CableDefaults(_Model):
+    """``cable:`` of a bridge file: what every stay takes where its row is silent."""
+
+    structural_damping_ratio: float = CableParams.model_fields["structural_damping_ratio"]
+    bending_stiffness: float = CableParams.model_fields["bending_stiffness"]
+    axial_stiffness: float | None = CableParams.model_fields["axial_stiffness"]
+    end_conditions: Literal["pinned", "clamped"] = CableParams.model_fields["end_conditions"]
+    gravity: float = CableParams.model_fields["gravity"]
+
+
+@dataclass(frozen=True)
+class Stay:
+    """One row of the cable table: its id, its cable section and its own damper (if any)."""
+
+    id: str
+    line: int
+    cable: dict
+    damper_position: float | None = None
+    damper_coefficient: float | None = None
+
+
+@dataclass(frozen=True)
+class Bridge:
+    """A validated bridge study (:func:`load_bridge`)."""
+
+    name: str
+    description: str
+    stays: tuple[Stay, ...]
+    design: DesignParams
+    study: dict  # the shared sections (dampers, wind, aerodynamics, analysis), as validated JSON
+    cables_source: str
+    geometry: dict | None = None
+
+    @property
+    def yaws(self) -> np.ndarray:
+        return self.design.yaw.values()
+
+    @property
+    def cases(self) -> tuple[str, ...]:
+        return tuple(self.study["analysis"]["cases"])
+
+    def stay_params(self, i: int, dampers: list[dict] | None = None) -> Params:
+        """The study of stay `i`: its cable, the shared sections, its installed damper (or `dampers`)."""
+        s = self.stays[i]
+        data = {**self.study, "name": f"{self.name} stay {s.id}", "cable": s.cable}
+        if dampers is not None:
+            data["dampers"] = dampers
+        elif s.damper_position is not None:
+            data["dampers"] = moved_dampers(self.study.get("dampers") or [], s.damper_position, s.damper_coefficient)
+        try:
+            return parse_params(data)
+        except ParameterError as exc:
+            raise ParameterError(f"stay {s.id} (cable table line {s.line}): {exc}") from None
+
+    def allowed_position(self, i: int) -> float:
+        """The d/L the sizing may use on stay `i` (a height becomes h / (L sin(inclination)))."""
+        a = self.design.damper_position
+        if isinstance(a, float):
+            return a
+        c = self.stays[i].cable
+        s = math.sin(math.radians(c["inclination"]))
+        return a.height / (c["length"] * s) if s > 0 else math.inf
+
+    def identity(self) -> str:
+        """Everything that determines the results, as text (the resume check; the file's attrs)."""
+        import json
+
+        return json.dumps({"name": self.name, "design": self.design.model_dump(mode="json"),
+                           "study": self.study, "stays": [[s.id, s.cable, s.damper_position, s.damper_coefficient]
+                                                          for s in self.stays],
+                           "cables_source": self.cables_source}, sort_keys=True)
+
+    def to_yaml(self) -> str:
+        """The bridge's inputs as YAML (recorded in the output file)."""
+        import yaml
+
+        from ..params import _Dumper
+
+        data = {"name": self.name, "description": self.description,
+                "bridge": {"cables_source": self.cables_source, "geometry": self.geometry},
+                "design": self.design.model_dump(mode="json"), **{k: v for k, v in self.study.items()
+                                                                   if k not in ("name", "description")}}
+        return yaml.dump(data, Dumper=_Dumper, sort_keys=False)
+
+
+def moved_dampers(template: list[dict], position: float, coefficient: float) -> list[dict]:
+    """The damper law of `template` (every device of the study's ``dampers``; a viscous
+    dashpot in plane y if there is none) at `position` with `coefficient` [N s/m]."""
+    if not template:
+        template = [{"plane": "y", "position": position, "coefficient": 0.0}]
+    out = []
+    for d in template:
+        d = {k: v for k, v in d.items() if v is not None}
+        d.update(position=float(position), coefficient=float(coefficient))
+        d.pop("tuned_mode", None)
+        out.append(d)
+    return out
+
+
+# ---------------------------------------------------------------------------------------
+def _cell_number(name: str, cell: str, where: str) -> float:
+    try:
+        v = float(cell)
+    except ValueError:
+        raise ParameterError(f"{where}, column {name} = {_short(cell, 30)!r}: must be a number"
+                             + (f" [{CABLE_COLUMNS[name]}]" if CABLE_COLUMNS[name] else "")) from None
+    if not math.isfinite(v):
+        raise ParameterError(f"{where}, column {name} = {_short(cell, 30)}: must be finite")
+    return v
+
+
+def read_cable_table(text: str, name: str) -> tuple[list[Stay], str]:
+    """The stays and the source of a cable table (CSV text; `name` for messages).
+
+    Comment lines start with ``#``; one must begin ``# source:`` (where the numbers come
+    from). Then a header of :data:`CABLE_COLUMNS` (the first seven required, each once, a
+    unit in brackets allowed where it is the documented one), then one stay per row. An
+    empty optional cell is the file's default. Every value is checked with the line and
+    the column named.
+    """
+    source, header, stays, seen = "", None, [], {}
+    reader = csv.reader(io.StringIO(text))
+    for row in reader:
+        no = reader.line_num
+        cells = [c.strip() for c in row]
+        if not any(cells):
+            continue
+        if cells[0].startswith("#"):
+            body = ",".join(row).strip().lstrip("#").strip()
+            if body.lower().startswith("source:") and not source:
+                source = body.split(":", 1)[1].strip()
+            continue
+        where = f"cable table {name}, line {no}"
+        if header is None:
+            header = []
+            for c in cells:
+                col, _, unit = c.partition("[")
+                col, unit = col.strip(), unit.rstrip("]").strip()
+                if col not in CABLE_COLUMNS:
+                    raise ParameterError(f"{where}: column {_short(col, 30)!r} is not one of "
+                                         f"{', '.join(CABLE_COLUMNS)}")
+                if unit and unit != (CABLE_COLUMNS[col] or ""):
+                    raise ParameterError(f"{where}: column {col} in [{_short(unit, 20)}]: its unit is "
+                                         f"[{CABLE_COLUMNS[col]}]" if CABLE_COLUMNS[col] else
+                                         f"{where}: column {col} has no unit")
+                header.append(col)
+            missing = [c for c in _REQUIRED if c not in header]
+            if missing or len(set(header)) != len(header):
+                raise ParameterError(f"{where}: the header must name {', '.join(_REQUIRED)} "
+                                     f"(missing: {', '.join(missing) or 'none'}), each column once")
+            if ("damper_position" in header) != ("damper_coefficient" in header):
+                raise ParameterError(f"{where}: give damper_position and damper_coefficient together")
+            continue
+        if len(cells) != len(header):
+            raise ParameterError(f"{where}: {len(cells)} values for the {len(header)} columns")
+        vals = dict(zip(header, cells))
+        sid = vals["id"]
+        if not sid or len(sid) > 40 or not sid.isprintable():
+            raise ParameterError(f"{where}, column id = {_short(sid, 40)!r}: a stay needs a printable id "
+                                 "of 1 to 40 characters")
+        if sid in seen:
+            raise ParameterError(f"{where}, column id = {sid!r}: the id is used on line {seen[sid]} too")
+        seen[sid] = no
+        num = {k: _cell_number(k, v, where) for k, v in vals.items() if k != "id" and v != ""}
+        missing = [c for c in _REQUIRED[1:] if c not in num]
+        if missing:
+            raise ParameterError(f"{where}, column {missing[0]}: a value is required")
+        if ("damper_position" in num) != ("damper_coefficient" in num):
+            raise ParameterError(f"{where}: damper_position and damper_coefficient are given together or "
+                                 "both left empty")
+        stays.append(Stay(sid, no, {k: num[k] for k in _CABLE_FIELDS if k in num},
+                          num.get("damper_position"), num.get("damper_coefficient")))
+        if len(stays) > MAX_STAYS:
+            raise ParameterError(f"cable table {name}: more than {MAX_STAYS} stays")
+    if not source:
+        raise ParameterError(f"cable table {name}: no '# source: ...' line; every cable table names its source")
+    if header is None or not stays:
+        raise ParameterError(f"cable table {name}: no stays (a header and at least one row)")
+    return stays, source
+
+
+def cable_table_csv(stays, source: str) -> str:
+    """A cable table (the format of :func:`read_cable_table`) of `stays`, units in the header."""
+    cols = [c for c in CABLE_COLUMNS if c == "id" or any(
+        (s.cable.get(c) if c in _CABLE_FIELDS else getattr(s, c)) is not None for s in stays)]
+    out = io.StringIO()
+    out.write(f"# source: {source}\n")
+    w = csv.writer(out, lineterminator="\n")
+    w.writerow([c if not CABLE_COLUMNS[c] or CABLE_COLUMNS[c] == "-" else f"{c} [{CABLE_COLUMNS[c]}]" for c in cols])
+    for s in stays:
+        row = []
+        for c in cols:
+            v = s.id if c == "id" else (s.cable.get(c) if c in _CABLE_FIELDS else getattr(s, c))
+            row.append("" if v is None else (v if isinstance(v, str) else repr(float(v))))
+        w.writerow(row)
+    return out.getvalue()
+
+
+def _check_row(stay: Stay, defaults: dict, name: str) -> Stay:
+    """Validate a row's cable by CableParams; the message names the line and the column."""
+    cable = {**defaults, **stay.cable}
+    try:
+        CableParams.model_validate(cable)
+    except ValidationError as exc:
+        text = _format_error(exc, CableParams)
+        raise ParameterError(f"cable table {name}, line {stay.line} (stay {stay.id}), column {text}") from None
+    if stay.damper_position is not None:
+        where = f"cable table {name}, line {stay.line} (stay {stay.id})"
+        if not 0.0 < stay.damper_position < 1.0:
+            raise ParameterError(f"{where}, column damper_position = {_g(stay.damper_position)}: "
+                                 "allowed is 0 < d/L < 1")
+        if not 0.0 <= stay.damper_coefficient <= 1e12:
+            raise ParameterError(f"{where}, column damper_coefficient = {_g(stay.damper_coefficient)}: "
+                                 "allowed is 0 <= c <= 1e+12 [N s/m]")
+    return Stay(stay.id, stay.line, cable, stay.damper_position, stay.damper_coefficient)
+
+
+def _model(cls, data, key: str):
+    try:
+        return cls.model_validate(data)
+    except ValidationError as exc:
+        raise ParameterError(_format_error(exc, cls, f"{key}.")) from None
+
+
+def load_bridge(path: str | Path, overrides=None) -> Bridge:
+    """Load and validate a bridge study file (module docstring); `overrides` as
+    :func:`gallopkit.params.load_params` takes them (``design.wind_speed=50``)."""
+    from .geometry import fan_stays
+
+    path = Path(path)
+    name = _file_name(path)
+    text = _read_text(path)
+    try:
+        data = _parse_yaml(text)
+    except _InputError as exc:
+        raise ParameterError(f"bridge file {name}: {_input_text(exc)}") from None
+    except Exception as exc:  # yaml.YAMLError
+        raise ParameterError(f"bridge file {name} is {_yaml_error_text(exc)}") from None
+    if not isinstance(data, dict) or "bridge" not in data:
+        raise ParameterError(f"bridge file {name} must hold a mapping with a 'bridge:' section (cables or "
+                             f"geometry) and the keys {', '.join(k for k in _SECTION_KEYS if k != 'bridge')}")
+    data = _apply_items(data, _override_items(overrides))
+    unknown = [k for k in data if k not in _SECTION_KEYS]
+    if unknown:
+        raise ParameterError(f"bridge file {name}: unknown key {_short(unknown[0], 30)!r} (allowed keys: "
+                             f"{', '.join(_SECTION_KEYS)})")
+    for key in ("design", "wind", "aerodynamics", "analysis"):
+        if key not in data:
+            raise ParameterError(f"bridge file {name}: {key}: required key is missing")
+    bsec = _model(BridgeSection, data["bridge"], "bridge")
+    design = _model(DesignParams, data["design"], "design")
+    defaults = _model(CableDefaults, data.get("cable") or {}, "cable").model_dump()
+    wind = data.get("wind") or {}
+    if isinstance(wind, dict) and (wind.get("yaw") is not None or wind.get("angle", 0.0) not in (0, 0.0)):
+        raise ParameterError(f"bridge file {name}: wind.yaw / wind.angle: the bridge turns the wind over "
+                             "design.yaw; leave them out")
+    if bsec.cables is not None:
+        f = Path(bsec.cables)
+        table = f if f.is_absolute() else path.parent / f
+        stays, source = read_cable_table(_read_text(table), _file_name(table))
+        geometry = None
+    else:
+        stays, source = fan_stays(bsec.geometry)
+        geometry = bsec.geometry.model_dump(mode="json")
+    stays = [_check_row(s, defaults, bsec.cables or "from bridge.geometry") for s in stays]
+    study = {k: v for k, v in data.items() if k in ("dampers", "wind", "aerodynamics", "analysis")}
+    study["name"] = str(data.get("name", path.stem))
+    study = _resolve_table(study, path.parent)
+    # validate the shared sections once, on the first stay (the bad key is then named)
+    try:
+        first = parse_params({**study, "cable": stays[0].cable})
+    except ParameterError as exc:
+        raise ParameterError(f"bridge file {name}: {exc}") from None
+    shared = first.model_dump(mode="json")
+    study = {k: shared[k] for k in ("dampers", "wind", "aerodynamics", "analysis")}
+    if design.scruton_modes is not None and design.scruton_modes > first.analysis.n_modes:
+        raise ParameterError(f"design.scruton_modes = {design.scruton_modes}: at most analysis.n_modes = "
+                             f"{first.analysis.n_modes}")
+    if first.analysis.wind_speed.stop < design.wind_speed:
+        raise ParameterError(f"analysis.wind_speed.stop = {_g(first.analysis.wind_speed.stop)} m/s lies below "
+                             f"design.wind_speed = {_g(design.wind_speed)} m/s: the search must reach the design "
+                             "speed")
+    if any(d.get("coefficient") == "maximise" for d in study["dampers"]):
+        raise ParameterError("dampers: coefficient 'maximise' is not for a bridge; give a number or 'optimal'")
+    return Bridge(str(first.name), str(data.get("description") or ""), tuple(stays), design, study, source,
+                  geometry)
+

@@ -1,0 +1,300 @@
+r"""One stay of a bridge: its critical speeds over yaw, its modal damping and Scruton
+numbers, and the smallest damper that meets the design (docs/bridges.md, the sizing).
+
+:func:`solve_stay` is the unit of work of a bridge run (one task on a worker). It returns
+plain arrays of fixed shapes, so that a stay that fails is recorded with its reason and
+the others complete.
+
+The sizing. At the allowed position a (d/L), the study's damper law is given the
+coefficients :math:`c_j = f_j c_{opt,1}` of ``design.coefficients``, with
+:math:`c_{opt,1} = \sqrt{Tm}/(\pi a)` the Krenk optimum of mode 1 (docs/theory.md (42)). A
+coefficient meets the design when
+
+- (S1) galloping: at every yaw and case the critical speed is at least
+  ``design.wind_speed`` (a stay stable up to the search limit meets it), and
+- (S2) Scruton: every checked mode (1..``design.scruton_modes`` of each plane a device of
+  the damper law acts in) has :math:`S_c = m\zeta/(\rho D^2) \ge` ``design.scruton_min``
+  (PTI DC45.1-18; :func:`gallopkit.criteria.scruton_number`).
+
+The smallest grid coefficient that meets both brackets the answer with its lower
+neighbour, and bisection in :math:`\log c` refines it to ``design.coefficients.rtol``
+(neither criterion need be monotone in c: beyond the optimum more damping coefficient
+damps less; the grid is what finds the first feasible interval). The criterion that fails
+just below the answer governs the stay (``both`` when both do). When no grid coefficient
+meets the design, the stay says why: the best Scruton number and the best lowest
+critical speed over the grid, against their limits.
+"""
+from __future__ import annotations
+
+import contextlib
+import math
+
+import numpy as np
+
+from ..criteria import scruton_number
+from ..modes import optimal_coefficient
+from ..params import Params
+from .spec import Bridge, moved_dampers
+
+__all__ = ["solve_stay", "STAY_VARIABLES", "stay_shapes", "failed_stay"]
+
+#: Longest reason kept for a stay [characters].
+REASON_LENGTH = 240
+
+
+def _carry():
+    """The exact roots carried between the points of one stay (gallopkit.modes.carry_roots),
+    where this version of gallopkit has it."""
+    from .. import modes
+
+    return modes.carry_roots() if hasattr(modes, "carry_roots") else contextlib.nullcontext()
+
+
+def stay_shapes(bridge: Bridge) -> dict:
+    """The sizes of a stay's arrays: cases, yaws, coefficients, modes (per plane)."""
+    return {"case": len(bridge.cases), "yaw": bridge.yaws.size, "coefficient": bridge.design.coefficients.count,
+            "mode": int(bridge.study["analysis"]["n_modes"]), "plane": 2}
+
+
+#: name -> (dims, dtype, fill) of a stay's arrays (a failed stay is all fill).
+STAY_VARIABLES = {
+    "critical_wind_speed": (("case", "yaw"), np.float64, math.nan),
+    "system_mode": (("case", "yaw"), np.int32, -1),
+    "structural_mode": (("case", "yaw"), np.int32, -1),
+    "critical_plane": (("case", "yaw"), "<U1", ""),
+    "frequency": (("case", "yaw"), np.float64, math.nan),
+    "unstable_at_start": (("case", "yaw"), np.int8, 0),
+    "damping_ratio": (("plane", "mode"), np.float64, math.nan),
+    "scruton_number": (("plane", "mode"), np.float64, math.nan),
+    "lowest_critical_speed": ((), np.float64, math.nan),
+    "governing_yaw": ((), np.float64, math.nan),
+    "governing_case": ((), "<U8", ""),
+    "meets_design": ((), np.int8, -1),
+    "meets_galloping": ((), np.int8, -1),
+    "meets_scruton": ((), np.int8, -1),
+    "allowed_position": ((), np.float64, math.nan),
+    "optimal_coefficient": ((), np.float64, math.nan),
+    "sizing_coefficient": (("coefficient",), np.float64, math.nan),
+    "sizing_critical_speed": (("coefficient", "yaw"), np.float64, math.nan),
+    "sizing_min_scruton": (("coefficient",), np.float64, math.nan),
+    "required_coefficient": ((), np.float64, math.nan),
+    "governing_criterion": ((), "<U10", ""),
+    "sizing_note": ((), f"<U{REASON_LENGTH}", ""),
+    "bisection_steps": ((), np.int32, 0),
+    "status": ((), np.int8, 1),
+    "failure_reason": ((), f"<U{REASON_LENGTH}", ""),
+}
+
+
+def _clip(text: str) -> str:
+    text = " ".join(str(text).split())
+    return text if len(text) <= REASON_LENGTH else text[: REASON_LENGTH - 3] + "..."
+
+
+def failed_stay(bridge: Bridge, reason: str) -> dict:
+    """The arrays of a stay whose computation failed: every value its fill, `reason` kept."""
+    sizes = stay_shapes(bridge)
+    out = {n: np.full(tuple(sizes[d] for d in dims), fill, dtype=dt) for n, (dims, dt, fill) in STAY_VARIABLES.items()}
+    out["status"] = np.array(1, np.int8)
+    out["failure_reason"] = np.array(_clip(reason or "failed"), f"<U{REASON_LENGTH}")
+    return out
+
+
+def _at_yaw(p: Params, yaw: float) -> Params:
+    # only the yaw changes, and it was validated with the study (wind.angle is 0)
+    return p.model_copy(update={"wind": p.wind.model_copy(update={"yaw": float(yaw)})})
+
+
+def _critical(p: Params, case: str):
+    """(speed or None, mode, structural mode, plane, frequency, unstable at start)."""
+    from ..system import UnstableAtStart, critical_wind_speed
+
+    try:
+        r = critical_wind_speed(p, case)
+    except UnstableAtStart:
+        return None, -1, -1, "", math.nan, 1
+    if r.speed is None:
+        return None, -1, -1, "", math.nan, 0
+    return r.speed, r.system_mode, r.structural_mode, r.plane, r.frequency, 0
+
+
+def _damping(p: Params, n_modes: int) -> np.ndarray:
+    """zeta[plane, n - 1] of the oscillatory modes n = 1..N of each plane (dominant plane)."""
+    from ..structure import cable_frames
+
+    z = np.full((2, n_modes), np.nan)
+    for f in cable_frames(p):
+        lam = f.eigenvalue
+        for k in range(lam.size):
+            n = int(f.n[k])
+            if f.oscillatory[k] and 1 <= n <= n_modes:
+                z["xy".index(str(f.planes[k])), n - 1] = -lam[k].real / abs(lam[k])
+    return z
+
+
+def _damped_planes(dampers: list[dict]) -> list[int]:
+    """Planes (0 x, 1 y) a damper law acts in: its principal planes, both for an inclined device."""
+    planes = set()
+    for d in dampers:
+        if d.get("plane") is not None:
+            planes.add("xy".index(d["plane"]))
+        else:
+            a = float(d["direction"])
+            planes |= {0} if abs(a) == 90.0 else ({1} if a == 0.0 else {0, 1})
+    return sorted(planes) or [1]
+
+
+class _Stay:
+    """The evaluations of one stay (module docstring)."""
+
+    def __init__(self, bridge: Bridge, i: int):
+        self.b, self.i = bridge, i
+        self.yaws = bridge.yaws
+        self.cases = bridge.cases
+        self.design = bridge.design
+        self.template = bridge.study.get("dampers") or []
+        self.planes = _damped_planes(self.template or [{"plane": "y"}])
+        self.n_modes = int(bridge.study["analysis"]["n_modes"])
+        self.checked = self.design.scruton_modes or self.n_modes
+        self.rho = float(bridge.study["wind"]["air_density"])
+
+    def scruton(self, p: Params):
+        zeta = _damping(p, self.n_modes)
+        sc = scruton_number(p.cable.mass_per_length, np.nan_to_num(zeta, nan=0.0), self.rho, p.cable.width)
+        sc = np.where(np.isnan(zeta), np.nan, sc)
+        return zeta, sc
+
+    def min_scruton(self, sc) -> tuple[float, int, int]:
+        """The least Scruton number of the checked modes, its plane and mode."""
+        part = sc[self.planes, : self.checked]
+        k = int(np.nanargmin(part)) if np.isfinite(part).any() else 0
+        pl, n = np.unravel_index(k, part.shape)
+        return float(part[pl, n]), self.planes[pl], int(n) + 1
+
+    def speeds(self, p: Params, order=None, stop_below: float | None = None):
+        """Critical speeds [case, yaw] (NaN stable; -inf unstable at the table's start); with
+        `stop_below`, return as soon as one lies below it (the rest NaN)."""
+        out = np.full((len(self.cases), self.yaws.size), np.nan)
+        idx = range(self.yaws.size) if order is None else order
+        for j in idx:
+            pj = _at_yaw(p, self.yaws[j])
+            for c, case in enumerate(self.cases):
+                s, *_, start = _critical(pj, case)
+                out[c, j] = -math.inf if start else (math.nan if s is None else s)
+                if stop_below is not None and out[c, j] < stop_below:
+                    return out
+        return out
+
+    def galloping_ok(self, speeds) -> bool:
+        return not bool((speeds < self.design.wind_speed).any())
+
+    def sized(self, a: float, c: float) -> Params:
+        return self.b.stay_params(self.i, dampers=moved_dampers(self.template, a, c))
+
+
+def solve_stay(bridge: Bridge, i: int) -> dict:
+    """Every array of stay `i` (:data:`STAY_VARIABLES`; module docstring). A stay that
+    cannot be computed raises; the bridge run records the reason (:func:`failed_stay`)."""
+    with _carry():
+        return _solve(bridge, i)
+
+
+def _solve(bridge: Bridge, i: int) -> dict:
+    st = _Stay(bridge, i)
+    out = failed_stay(bridge, "")
+    design = bridge.design
+    p = bridge.stay_params(i)
+    # --- the stay as installed: every case and yaw ---------------------------------------
+    for j, b in enumerate(st.yaws):
+        pj = _at_yaw(p, b)
+        for c, case in enumerate(st.cases):
+            s, mode, smode, plane, freq, start = _critical(pj, case)
+            out["critical_wind_speed"][c, j] = math.nan if s is None else s
+            out["system_mode"][c, j], out["structural_mode"][c, j] = mode, smode
+            out["critical_plane"][c, j], out["frequency"][c, j], out["unstable_at_start"][c, j] = plane, freq, start
+    crit = out["critical_wind_speed"]
+    eff = np.where(out["unstable_at_start"] == 1, -math.inf, crit)
+    if np.isfinite(eff).any() or np.isinf(eff).any():
+        c, j = np.unravel_index(int(np.nanargmin(eff)), eff.shape)
+        out["lowest_critical_speed"] = np.array(crit[c, j])
+        out["governing_yaw"], out["governing_case"] = np.array(st.yaws[j]), np.array(st.cases[c], "<U8")
+    zeta, sc = st.scruton(p)
+    out["damping_ratio"], out["scruton_number"] = zeta, sc
+    gal_ok = st.galloping_ok(eff)
+    sc_ok = st.min_scruton(sc)[0] >= design.scruton_min
+    out["meets_galloping"], out["meets_scruton"] = np.int8(gal_ok), np.int8(sc_ok)
+    out["meets_design"] = np.int8(gal_ok and sc_ok)
+    # --- the sizing ------------------------------------------------------------------------
+    a = bridge.allowed_position(i)
+    out["allowed_position"] = np.array(a)
+    if not 0.0 < a < 0.5:
+        out["sizing_note"] = np.array(_clip(f"the allowed damper position d/L = {a:.4g} lies outside (0, 0.5) "
+                                            "on this stay"), out["sizing_note"].dtype)
+        out["governing_criterion"] = np.array("none", "<U10")
+        out["status"] = np.int8(0)
+        return out
+    c1 = optimal_coefficient(p.cable.tension, p.cable.mass_per_length, p.cable.length, a, 1)
+    out["optimal_coefficient"] = np.array(c1)
+    coefs = design.coefficients.factors() * c1
+    out["sizing_coefficient"] = coefs
+    grid = []
+    for k, cval in enumerate(coefs):
+        pk = st.sized(a, cval)
+        sp = st.speeds(pk)
+        lowest = np.where(np.isneginf(sp), -math.inf, sp)
+        out["sizing_critical_speed"][k] = np.min(np.where(np.isnan(lowest), math.inf, lowest), axis=0)
+        out["sizing_critical_speed"][k][~np.isfinite(out["sizing_critical_speed"][k])] = math.nan
+        smin = st.min_scruton(st.scruton(pk)[1])[0]
+        out["sizing_min_scruton"][k] = smin
+        grid.append((st.galloping_ok(sp), smin >= design.scruton_min, sp))
+    feasible = [g and s for g, s, _ in grid]
+    if not any(feasible):
+        out["governing_criterion"] = np.array(
+            "both" if not any(g for g, _, _ in grid) and not any(s for _, s, _ in grid)
+            else "galloping" if not any(g for g, _, _ in grid) else "scruton" if not any(s for _, s, _ in grid)
+            else "both", "<U10")
+        best_sc = float(np.nanmax(out["sizing_min_scruton"]))
+        lows = np.where(np.isnan(out["sizing_critical_speed"]), math.inf, out["sizing_critical_speed"]).min(axis=1)
+        kbest = int(np.argmax(lows))
+        why = []
+        if not any(s for _, s, _ in grid):
+            why.append(f"the best Scruton number is {best_sc:.3g} < {design.scruton_min:g}")
+        if not any(g for g, _, _ in grid):
+            why.append(f"the best lowest critical speed is {lows[kbest]:.4g} m/s < {design.wind_speed:g} m/s "
+                       f"(at {design.coefficients.factors()[kbest]:.3g} c_opt,1)")
+        if not why:
+            why.append("no coefficient meets both at once")
+        out["sizing_note"] = np.array(_clip(f"no damper at d/L = {a:.4g} meets the design: " + "; ".join(why)),
+                                      out["sizing_note"].dtype)
+        out["status"] = np.int8(0)
+        return out
+    k = feasible.index(True)
+    if k == 0:
+        out["required_coefficient"] = np.array(coefs[0])
+        out["governing_criterion"] = np.array("none", "<U10")
+        out["sizing_note"] = np.array(_clip(
+            f"met at the grid's smallest coefficient ({design.coefficients.start:g} c_opt,1): a smaller one may "
+            "do"), out["sizing_note"].dtype)
+        out["status"] = np.int8(0)
+        return out
+    lo, hi = coefs[k - 1], coefs[k]
+    g_lo, s_lo, sp_lo = grid[k - 1]
+    order = np.argsort(np.where(np.isnan(sp_lo), math.inf, sp_lo).min(axis=0), kind="stable")
+    steps = 0
+    while hi / lo > 1.0 + design.coefficients.rtol:
+        mid = math.sqrt(lo * hi)
+        pm = st.sized(a, mid)
+        s_ok = st.min_scruton(st.scruton(pm)[1])[0] >= design.scruton_min
+        g_ok = st.galloping_ok(st.speeds(pm, order=order, stop_below=design.wind_speed))
+        steps += 1
+        if g_ok and s_ok:
+            hi = mid
+        else:
+            lo, g_lo, s_lo = mid, g_ok, s_ok
+    out["required_coefficient"] = np.array(hi)
+    out["bisection_steps"] = np.array(steps, np.int32)
+    out["governing_criterion"] = np.array("both" if not (g_lo or s_lo) else "galloping" if not g_lo else "scruton",
+                                          "<U10")
+    out["status"] = np.int8(0)
+    return out
+
