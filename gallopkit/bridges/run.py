@@ -59,6 +59,8 @@ _ATTRS = {
     "sizing_min_scruton": {"units": "1", "long_name": "least Scruton number of the checked modes, sized damper"},
     "required_coefficient": {"units": "N s m-1", "long_name": "smallest damper coefficient at the allowed "
                                                               "position that meets the design (NaN: none can)"},
+    "sizing_lower_coefficient": {"units": "N s m-1", "long_name": "the largest coefficient found not to meet the "
+                                                                  "design, below required_coefficient"},
     "governing_criterion": {"long_name": "criterion that sizes the damper: galloping, scruton, both, none"},
     "sizing_note": {"long_name": "why no damper can, or that the grid's smallest already does"},
     "bisection_steps": {"units": "1", "long_name": "bisection steps of the sizing refinement"},

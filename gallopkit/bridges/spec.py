@@ -39,7 +39,7 @@ from pydantic import Field, ValidationError, model_validator
 
 from ..params import (MAX_WIND_SPEED, CableParams, ParameterError, Params, _format_error, _Model, _apply_items,
                       _file_name, _g, _InputError, _input_text, _override_items, _parse_yaml, _range, _read_text,
-                      _resolve_table, _short, _yaml_error_text, parse_params)
+                      _clip, _resolve_table, _short, _yaml_error_text, parse_params)
 
 __all__ = ["Bridge", "Stay", "DesignParams", "load_bridge", "read_cable_table", "cable_table_csv",
            "CABLE_COLUMNS", "MAX_STAYS"]
@@ -305,7 +305,7 @@ def _cell_number(name: str, cell: str, where: str) -> float:
     try:
         v = float(cell)
     except ValueError:
-        raise ParameterError(f"{where}, column {name} = {_short(cell, 30)!r}: must be a number"
+        raise ParameterError(f"{where}, column {name} = {_short(cell, 30)}: must be a number"
                              + (f" [{CABLE_COLUMNS[name]}]" if CABLE_COLUMNS[name] else "")) from None
     if not math.isfinite(v):
         raise ParameterError(f"{where}, column {name} = {_short(cell, 30)}: must be finite")
@@ -340,10 +340,10 @@ def read_cable_table(text: str, name: str) -> tuple[list[Stay], str]:
                 col, _, unit = c.partition("[")
                 col, unit = col.strip(), unit.rstrip("]").strip()
                 if col not in CABLE_COLUMNS:
-                    raise ParameterError(f"{where}: column {_short(col, 30)!r} is not one of "
+                    raise ParameterError(f"{where}: column {_short(col, 30)} is not one of "
                                          f"{', '.join(CABLE_COLUMNS)}")
                 if unit and unit != (CABLE_COLUMNS[col] or ""):
-                    raise ParameterError(f"{where}: column {col} in [{_short(unit, 20)}]: its unit is "
+                    raise ParameterError(f"{where}: column {col} in [{_clip(unit, 20)}]: its unit is "
                                          f"[{CABLE_COLUMNS[col]}]" if CABLE_COLUMNS[col] else
                                          f"{where}: column {col} has no unit")
                 header.append(col)
@@ -359,7 +359,7 @@ def read_cable_table(text: str, name: str) -> tuple[list[Stay], str]:
         vals = dict(zip(header, cells))
         sid = vals["id"]
         if not sid or len(sid) > 40 or not sid.isprintable():
-            raise ParameterError(f"{where}, column id = {_short(sid, 40)!r}: a stay needs a printable id "
+            raise ParameterError(f"{where}, column id = {_short(sid, 40)}: a stay needs a printable id "
                                  "of 1 to 40 characters")
         if sid in seen:
             raise ParameterError(f"{where}, column id = {sid!r}: the id is used on line {seen[sid]} too")

@@ -78,6 +78,7 @@ STAY_VARIABLES = {
     "sizing_critical_speed": (("coefficient", "yaw"), np.float64, math.nan),
     "sizing_min_scruton": (("coefficient",), np.float64, math.nan),
     "required_coefficient": ((), np.float64, math.nan),
+    "sizing_lower_coefficient": ((), np.float64, math.nan),
     "governing_criterion": ((), "<U10", ""),
     "sizing_note": ((), f"<U{REASON_LENGTH}", ""),
     "bisection_steps": ((), np.int32, 0),
@@ -292,6 +293,7 @@ def _solve(bridge: Bridge, i: int) -> dict:
         else:
             lo, g_lo, s_lo = mid, g_ok, s_ok
     out["required_coefficient"] = np.array(hi)
+    out["sizing_lower_coefficient"] = np.array(lo)
     out["bisection_steps"] = np.array(steps, np.int32)
     out["governing_criterion"] = np.array("both" if not (g_lo or s_lo) else "galloping" if not g_lo else "scruton",
                                           "<U10")

@@ -1,0 +1,302 @@
+"""Whole bridges (gallopkit.bridges, docs/bridges.md): a small bridge equals the pointwise
+results, the distributed run equals the in-process one, a failed stay is recorded and the
+rest completes, an interrupted run resumes to the bytes of an uninterrupted one, and the
+cable table and the generator are checked."""
+from __future__ import annotations
+
+import json
+import math
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import gallopkit
+from gallopkit.bridges import load_bridge, run_bridge
+from gallopkit.bridges.geometry import fan_stays
+from gallopkit.bridges.spec import FanGeometry
+from gallopkit.cli import main
+from gallopkit.criteria import scruton_number
+from gallopkit.params import ParameterError, parse_params
+from gallopkit.structure import mode_table
+from gallopkit.system import critical_wind_speed
+
+GALLOPKIT = Path(sys.executable).parent / "gallopkit"
+
+CABLES = """\
+# source: test stays of gallopkit's test suite (illustrative)
+id,length [m],tension [N],mass_per_length [kg/m],width [m],inclination [deg],anchorage_height [m],damper_position,damper_coefficient
+A,215.11,3.69e6,98.6,0.2,20.0,10.0,,
+B,120.0,2.5e6,60.0,0.18,35.0,12.0,0.03,60000
+C,70.0,1.8e6,45.0,0.16,60.0,10.0,,
+"""
+STUDY = {
+    "dampers": [{"plane": "y", "position": 0.04, "coefficient": "optimal"},
+                {"plane": "x", "position": 0.04, "coefficient": "optimal"}],
+    "wind": {"profile": "log", "roughness_length": 0.3, "reference_height": 10.0, "air_density": 1.25},
+    "aerodynamics": {"source": "Gjelstrup et al. (2012), ice-accreted cable", "drag": 0.95, "lift": 0.23,
+                     "drag_slope": 1.77, "lift_slope": -2.43},
+    "analysis": {"n_modes": 4, "modal_method": "exact", "cases": ["full"],
+                 "wind_speed": {"start": 0.0, "stop": 100.0, "step": 0.5}},
+}
+DESIGN = {"wind_speed": 30.0, "scruton_min": 10.0, "scruton_modes": 2,
+          "yaw": {"start": 30.0, "stop": 150.0, "count": 3}, "damper_position": 0.03,
+          "coefficients": {"start": 0.05, "stop": 1.0, "count": 4, "rtol": 0.05}}
+DEFAULTS = {"structural_damping_ratio": 0.0005}
+
+
+def write_bridge(folder: Path, design=None, cables=CABLES, study=None) -> Path:
+    import yaml
+
+    (folder / "cables.csv").write_text(cables)
+    data = {"name": "test-bridge", "bridge": {"cables": "cables.csv"}, "cable": DEFAULTS,
+            "design": design or DESIGN, **(study or STUDY)}
+    path = folder / "bridge.yaml"
+    path.write_text(yaml.safe_dump(data, sort_keys=False))
+    return path
+
+
+@pytest.fixture(scope="module")
+def small(tmp_path_factory):
+    folder = tmp_path_factory.mktemp("bridge")
+    path = write_bridge(folder)
+    b = load_bridge(path)
+    return path, b, run_bridge(b, workers=0)
+
+
+def stay_study(row: dict, dampers, yaw=None) -> gallopkit.Params:
+    """The study of one stay written out by hand (what the bridge must reproduce)."""
+    cable = {k: row[k] for k in ("length", "tension", "mass_per_length", "width", "inclination",
+                                 "anchorage_height")}
+    wind = {**STUDY["wind"], **({} if yaw is None else {"yaw": float(yaw)})}
+    return parse_params({"name": "pointwise", "cable": {**cable, **DEFAULTS}, "dampers": dampers, "wind": wind,
+                         "aerodynamics": STUDY["aerodynamics"], "analysis": STUDY["analysis"]})
+
+
+ROWS = [dict(id="A", length=215.11, tension=3.69e6, mass_per_length=98.6, width=0.2, inclination=20.0,
+             anchorage_height=10.0),
+        dict(id="B", length=120.0, tension=2.5e6, mass_per_length=60.0, width=0.18, inclination=35.0,
+             anchorage_height=12.0, damper=(0.03, 60000.0)),
+        dict(id="C", length=70.0, tension=1.8e6, mass_per_length=45.0, width=0.16, inclination=60.0,
+             anchorage_height=10.0)]
+
+
+def installed(row):
+    if "damper" not in row:
+        return STUDY["dampers"]
+    a, c = row["damper"]
+    return [{"plane": "y", "position": a, "coefficient": c}, {"plane": "x", "position": a, "coefficient": c}]
+
+
+def sized(c):
+    return [{"plane": "y", "position": DESIGN["damper_position"], "coefficient": c},
+            {"plane": "x", "position": DESIGN["damper_position"], "coefficient": c}]
+
+
+def test_small_bridge_equals_pointwise_results(small):
+    _, b, ds = small
+    assert list(ds.cable.values) == ["A", "B", "C"] and (ds.status == 0).all()
+    assert list(ds.yaw.values) == [30.0, 90.0, 150.0]
+    for k, row in enumerate(ROWS):
+        for j, yaw in enumerate(ds.yaw.values):
+            r = critical_wind_speed(stay_study(row, installed(row), yaw), "full")
+            got = ds.isel(cable=k, yaw=j)
+            if r.speed is None:
+                assert np.isnan(got.critical_wind_speed) and int(got.system_mode) == -1
+            else:  # the same numbers, exactly
+                assert float(got.critical_wind_speed) == r.speed
+                assert int(got.system_mode) == r.system_mode and int(got.structural_mode) == r.structural_mode
+                assert str(got.critical_plane.values) == r.plane and float(got.frequency) == r.frequency
+        # modal damping and Scruton numbers of the installed damper, from the mode table
+        p = stay_study(row, installed(row))
+        for m in mode_table(p):
+            if m["kind"] == "oscillatory" and m["n"] <= 4:
+                zeta = float(ds.damping_ratio.sel(cable=row["id"], plane=m["plane"], mode=m["n"]))
+                assert zeta == pytest.approx(m["damping_ratio"], rel=1e-12)
+                sc = scruton_number(row["mass_per_length"], m["damping_ratio"], 1.25, row["width"])
+                assert float(ds.scruton_number.sel(cable=row["id"], plane=m["plane"], mode=m["n"])) == \
+                    pytest.approx(sc, rel=1e-12)
+        lowest = np.nanmin(ds.critical_wind_speed.values[k])
+        assert float(ds.lowest_critical_speed[k]) == lowest
+        assert float(ds.governing_yaw[k]) == float(ds.yaw[np.nanargmin(ds.critical_wind_speed.values[k])])
+
+
+def _meets(row, c, yaws):
+    """Pointwise: the design's two criteria at damper coefficient c on stay `row`."""
+    speeds = [critical_wind_speed(stay_study(row, sized(c), y), "full").speed for y in yaws]
+    gal = all(s is None or s >= DESIGN["wind_speed"] for s in speeds)
+    p = stay_study(row, sized(c))
+    sc = [scruton_number(row["mass_per_length"], m["damping_ratio"], 1.25, row["width"])
+          for m in mode_table(p) if m["kind"] == "oscillatory" and m["n"] <= DESIGN["scruton_modes"]]
+    return gal, min(sc) >= DESIGN["scruton_min"]
+
+
+def test_the_sized_damper_meets_the_design_and_the_one_below_it_does_not(small):
+    _, b, ds = small
+    sized_any = False
+    for k, row in enumerate(ROWS):
+        c1 = float(ds.optimal_coefficient[k])
+        a = DESIGN["damper_position"]
+        assert c1 == pytest.approx(math.sqrt(row["tension"] * row["mass_per_length"]) / (math.pi * a), rel=1e-12)
+        assert np.allclose(ds.sizing_coefficient.values[k], ds.coefficient.values * c1, rtol=1e-14)
+        req, low = float(ds.required_coefficient[k]), float(ds.sizing_lower_coefficient[k])
+        gov = str(ds.governing_criterion.values[k])
+        if math.isnan(req):
+            assert "meets the design" in str(ds.sizing_note.values[k])
+            continue
+        sized_any = True
+        assert req / low <= 1.0 + DESIGN["coefficients"]["rtol"] + 1e-12
+        assert _meets(row, req, ds.yaw.values) == (True, True)
+        gal, scr = _meets(row, low, ds.yaw.values)
+        assert gov == {(False, True): "galloping", (True, False): "scruton", (False, False): "both"}[(gal, scr)]
+    assert sized_any, "the test bridge sizes at least one stay"
+
+
+def test_distributed_run_writes_the_file_of_the_in_process_run(small, tmp_path):
+    path, b, ds = small
+    a, c = tmp_path / "a.nc", tmp_path / "c.nc"
+    run_bridge(b, output=a, workers=0)
+    run_bridge(b, output=c, workers=1)
+    assert a.read_bytes() == c.read_bytes()
+    back = gallopkit.open(a)
+    assert back.critical_wind_speed.equals(ds.critical_wind_speed)
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["a.nc", "c.nc"], "no partial folder, no temporary file"
+
+
+def test_a_failed_stay_is_recorded_and_the_others_complete(small, monkeypatch):
+    _, b, ds = small
+    from gallopkit.bridges import run
+
+    real = run.solve_stay
+
+    def fails_on_b(bridge, i):
+        if bridge.stays[i].id == "B":
+            raise ValueError("the modes of this stay cannot be resolved (test)")
+        return real(bridge, i)
+
+    monkeypatch.setattr(run, "solve_stay", fails_on_b)
+    out = run_bridge(b, workers=0)
+    assert list(out.status.values) == [0, 1, 0]
+    assert "ValueError: the modes of this stay cannot be resolved" in str(out.failure_reason.values[1])
+    assert np.isnan(out.critical_wind_speed.values[1]).all() and int(out.meets_design[1]) == -1
+    for k in (0, 2):
+        assert out.isel(cable=k).critical_wind_speed.equals(ds.isel(cable=k).critical_wind_speed)
+
+
+def test_cli_summary_and_json(small, tmp_path, capsys):
+    path, b, ds = small
+    out = tmp_path / "b.nc"
+    assert main(["bridge", str(path), "--workers", "0", "--no-progress", "--json", "-o", str(out)]) == 0
+    rows = json.loads(capsys.readouterr().out)
+    assert [r["id"] for r in rows] == ["A", "B", "C"]
+    for r, k in zip(rows, range(3)):
+        assert r["lowest_critical_speed"] == pytest.approx(float(ds.lowest_critical_speed[k]))
+        assert (r["required_coefficient"] is None) == bool(np.isnan(ds.required_coefficient[k]))
+    assert main(["bridge", str(path), "--workers", "0", "--no-progress", "-o", str(out)]) == 0
+    text = capsys.readouterr().out
+    assert text.splitlines()[0].startswith("stay") and "wrote" in text.splitlines()[-1]
+    assert main(["bridge", str(path), "--cables"]) == 0
+    table = capsys.readouterr().out
+    assert table.startswith("# source: test stays") and table.count("\n") == 5
+
+
+@pytest.mark.xdist_group("timing")  # a subprocess and a signal: with the other timing tests
+def test_resume_after_an_interrupt_gives_the_same_file(small, tmp_path):
+    path, b, _ = small
+    out = tmp_path / "run.nc"
+    cmd = [str(GALLOPKIT), "bridge", str(path), "--workers", "0", "--no-progress", "-o", str(out)]
+    proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                            start_new_session=True)
+    partial = Path(f"{out}.partial")
+    deadline = time.monotonic() + 120
+    while not list(partial.glob("slab-*.npz")):
+        assert proc.poll() is None, proc.communicate()
+        assert time.monotonic() < deadline, "no stay finished"
+        time.sleep(0.02)
+    os.killpg(proc.pid, signal.SIGINT)
+    _, err = proc.communicate(timeout=60)
+    assert proc.returncode == 130 and err.strip().splitlines() == ["gallopkit: interrupted"], err
+    done = len(list(partial.glob("slab-*.npz")))
+    assert 1 <= done < 3 and not out.exists()
+    r = subprocess.run([*cmd, "--resume"], capture_output=True, text=True, timeout=120)
+    assert r.returncode == 0, r.stderr
+    assert f"resuming the bridge from {partial}: {done} of 3" in r.stderr
+    ref = tmp_path / "ref.nc"
+    run_bridge(b, output=ref, workers=0)
+    assert out.read_bytes() == ref.read_bytes()
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["ref.nc", "run.nc"]
+
+
+@pytest.mark.parametrize("cables, expect", [
+    (CABLES.replace("215.11,3.69e6", "-215.11,3.69e6"), r"line 3 \(stay A\), column length = -215.11: allowed"),
+    (CABLES.replace("120.0,2.5e6", "120.0,abc"), r"line 4, column tension = 'abc': must be a number \[N\]"),
+    (CABLES.replace("mass_per_length [kg/m]", "mass_per_length [lb/ft]"), r"column mass_per_length in \[lb/ft\]"),
+    (CABLES.replace("C,70.0", "A,70.0"), r"line 5, column id = 'A': the id is used on line 3 too"),
+    (CABLES.replace(",0.03,60000", ",0.03,"), r"line 4: damper_position and damper_coefficient"),
+    (CABLES.replace("# source: test stays of gallopkit's test suite (illustrative)\n", ""), r"no '# source: \.\.\.'"),
+    (CABLES.replace(",width [m]", ",widht [m]"), r"column 'widht' is not one of"),
+    (CABLES.replace("70.0,1.8e6,45.0", "70.0,1.8e6"), r"line 5: 8 values for the 9 columns"),
+])
+def test_a_bad_cable_table_names_the_line_and_the_column(tmp_path, capsys, cables, expect):
+    import re
+
+    path = write_bridge(tmp_path, cables=cables)
+    with pytest.raises(ParameterError, match=expect):
+        load_bridge(path)
+    assert main(["bridge", str(path), "-o", str(tmp_path / "x.nc")]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "Traceback" not in err and re.search(expect, err)
+
+
+@pytest.mark.parametrize("change, expect", [
+    ({"damper_position": 0.7}, r"design.damper_position = 0.7: allowed is 0 < d/L < 0.5"),
+    ({"wind_speed": 0.0}, r"design.wind_speed = 0(\.0)?: allowed is 0 < wind_speed"),
+    ({"wind_speed": 120.0}, r"analysis.wind_speed.stop = 100 m/s lies below design.wind_speed = 120"),
+    ({"scruton_modes": 9}, r"design.scruton_modes = 9: at most analysis.n_modes = 4"),
+    ({"yaw": {"start": 0, "stop": 0, "count": 0}}, r"design.yaw.count = 0: allowed is 1 <= count"),
+    ({"coefficients": {"start": 1.0, "stop": 0.5, "count": 4, "rtol": 0.01}}, r"design.coefficients: stop = 0.5"),
+    ({"windspeed": 3}, r"design.windspeed: unknown key 'windspeed', did you mean 'wind_speed'"),
+])
+def test_a_bad_design_block_is_one_line(tmp_path, change, expect):
+    path = write_bridge(tmp_path, design={**DESIGN, **change})
+    with pytest.raises(ParameterError, match=expect):
+        load_bridge(path)
+
+
+def test_the_fan_generator_follows_its_equations():
+    g = FanGeometry(pylons=2, main_span=400.0, side_span=160.0, stays_per_side=5, first_anchor=10.0,
+                    main_spacing=15.0, side_spacing=12.0, pylon_anchor_bottom=60.0, pylon_anchor_top=80.0,
+                    deck_height=30.0, deck_load=150e3, cable_planes=2, strand_area=150e-6,
+                    strand_breaking_load=279e3, strand_mass=1.172, utilisation=0.45, mass_factor=1.1,
+                    diameter_per_sqrt_strand=0.026, source="test")
+    stays, source = fan_stays(g)
+    assert len(stays) == 2 * 2 * 5 and len({s.id for s in stays}) == 20 and "test" in source
+    s = next(s for s in stays if s.id == "P2-S04")
+    x, h = 10.0 + 3 * 12.0, 60.0 + 3 * 5.0  # (G1): the 4th stay of a side span
+    assert s.cable["length"] == pytest.approx(math.hypot(x, h), abs=1e-3)
+    theta = math.atan2(h, x)
+    assert s.cable["inclination"] == pytest.approx(math.degrees(theta), abs=1e-4)
+    T = 150e3 * 12.0 / 2 / math.sin(theta)  # (G2)
+    assert s.cable["tension"] == pytest.approx(T, abs=50.0)
+    n = math.ceil(T / (0.45 * 279e3))  # (G3)
+    assert s.cable["mass_per_length"] == pytest.approx(1.1 * n * 1.172, abs=1e-3)  # (G4)
+    assert s.cable["width"] == pytest.approx(0.026 * math.sqrt(n), abs=1e-4)
+    assert s.cable["anchorage_height"] == 30.0
+    with pytest.raises(ValueError, match="reach 430 m, beyond the main span's 200 m"):
+        FanGeometry(**{**g.model_dump(), "stays_per_side": 29})
+
+
+def test_the_example_bridge_loads_with_80_stays():
+    from conftest import ROOT
+
+    b = load_bridge(ROOT / "params" / "bridges" / "example_fan.yaml")
+    assert len(b.stays) >= 80 and b.yaws.size == 19 and b.design.coefficients.count == 20
+    L = np.array([s.cable["length"] for s in b.stays])
+    assert L.min() > 50 and L.max() < 300
+    a = np.array([b.allowed_position(i) for i in range(len(b.stays))])
+    assert ((a > 0) & (a < 0.5)).all()
