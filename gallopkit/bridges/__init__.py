@@ -1,4 +1,4 @@
-"""Whole bridges: every stay, every wind direction, the damper each stay needs (docs/bridges.md).
+"""Whole bridges: every stay, every wind direction, the damper each stay needs (the Bridges page of the docs).
 
 - :mod:`gallopkit.bridges.spec`: the bridge study file (cable table or generator, design);
 - :mod:`gallopkit.bridges.geometry`: the fan generator (G1)-(G4);

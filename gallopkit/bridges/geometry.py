@@ -1,6 +1,5 @@
 r"""A fan-type cable-stayed bridge from a few inputs: the stays' lengths, inclinations,
-dead-load tensions, masses and diameters (docs/bridges.md, the generator; equations
-(G1)-(G4)).
+dead-load tensions, masses and diameters (docs/theory.md (G1)-(G4)).
 
 For each pylon and each side (main span, side span), stay k = 1..n runs from the deck
 anchor at horizontal distance :math:`x_k = x_1 + (k-1)s` from the pylon to the pylon

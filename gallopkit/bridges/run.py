@@ -1,5 +1,5 @@
 """A whole bridge on dask.distributed: one task per stay, results streamed to disk, resumable
-(docs/bridges.md; ``gallopkit bridge``).
+(the Bridges page of the docs; ``gallopkit bridge``).
 
 :func:`run_bridge` computes every stay (:func:`gallopkit.bridges.stay.solve_stay`) on a
 :class:`distributed.LocalCluster` of its own, on an existing scheduler (any
@@ -227,7 +227,7 @@ def _distributed(bridge, todo, workers, scheduler, keep) -> None:
 
 
 def bridge_dataset(bridge: Bridge, results: list[dict]) -> xr.Dataset:
-    """The bridge's dataset from the stays' arrays, in stay order (docs/bridges.md, the dataset).
+    """The bridge's dataset from the stays' arrays, in stay order (the Bridges page of the docs, the dataset).
 
     dims ``cable`` (the stay ids), ``yaw`` [deg], ``mode`` (1..N), ``plane`` (x, y),
     ``coefficient`` (the sizing grid, as multiples of c_opt,1) and ``case`` when

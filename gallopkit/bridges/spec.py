@@ -1,5 +1,5 @@
 r"""A bridge study file: the stays (a cable table or a geometry generator), the design
-criteria, and the study sections every stay shares (docs/bridges.md).
+criteria, and the study sections every stay shares (the Bridges page of the docs).
 
 .. code-block:: yaml
 
@@ -97,7 +97,7 @@ class DamperHeight(_Model):
 
 class CoefficientGrid(_Model):
     r"""The damper coefficients of the sizing, as multiples of the Krenk optimum of mode 1 at
-    the allowed position, :math:`c_{opt,1} = \sqrt{Tm}/(\pi\,d/L)` (docs/theory.md (42)),
+    the allowed position, :math:`c_{opt,1} = \sqrt{Tm}/(\pi\,d/L)` (docs/theory.md (S3), the paper's Eq. 42),
     log-spaced; the smallest that meets the design is then refined by bisection to `rtol`."""
 
     start: float = _range(1e-4, 1e3, gt=True, description="Smallest multiple of c_opt,1")
@@ -116,7 +116,7 @@ class CoefficientGrid(_Model):
 
 
 class DesignParams(_Model):
-    """What every stay must meet, and the damper the sizing may use (docs/bridges.md)."""
+    """What every stay must meet, and the damper the sizing may use (the Bridges page of the docs)."""
 
     wind_speed: float = _range(0.0, MAX_WIND_SPEED, gt=True, unit="m/s",
                                description="Design U(z_e): no stay may gallop below it at any yaw")

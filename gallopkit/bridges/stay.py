@@ -1,5 +1,5 @@
 r"""One stay of a bridge: its critical speeds over yaw, its modal damping and Scruton
-numbers, and the smallest damper that meets the design (docs/bridges.md, the sizing).
+numbers, and the smallest damper that meets the design (docs/theory.md (S1)-(S3)).
 
 :func:`solve_stay` is the unit of work of a bridge run (one task on a worker). It returns
 plain arrays of fixed shapes, so that a stay that fails is recorded with its reason and
@@ -7,12 +7,12 @@ the others complete.
 
 The sizing. At the allowed position a (d/L), the study's damper law is given the
 coefficients :math:`c_j = f_j c_{opt,1}` of ``design.coefficients``, with
-:math:`c_{opt,1} = \sqrt{Tm}/(\pi a)` the Krenk optimum of mode 1 (docs/theory.md (42)). A
+:math:`c_{opt,1} = \sqrt{Tm}/(\pi a)` the Krenk optimum of mode 1 (docs/theory.md (S3), the paper's Eq. 42). A
 coefficient meets the design when
 
-- (S1) galloping: at every yaw and case the critical speed is at least
+- galloping, docs/theory.md (S1): at every yaw and case the critical speed is at least
   ``design.wind_speed`` (a stay stable up to the search limit meets it), and
-- (S2) Scruton: every checked mode (1..``design.scruton_modes`` of each plane a device of
+- Scruton, docs/theory.md (S2): every checked mode (1..``design.scruton_modes`` of each plane a device of
   the damper law acts in) has :math:`S_c = m\zeta/(\rho D^2) \ge` ``design.scruton_min``
   (PTI DC45.1-18; :func:`gallopkit.criteria.scruton_number`).
 
