@@ -13,7 +13,10 @@
   device, an inclined pair (two planes coupled), and a `coefficient: maximise` search;
 - FE modes (modal_method: fe): one critical speed with FE modes against exact modes on the
   taut string (their agreement stated beside), and the FE mode solve against the number of
-  elements (100, 1000, 10 000): sparse shift-invert, time per element flat.
+  elements (100, 1000, 10 000): sparse shift-invert, time per element flat;
+- the example bridge (params/bridges/example_fan.yaml: 80 stays x 19 yaws x 20 damper
+  coefficients, exact modes, N = 10) end to end on 2 workers (target < 2 min on 2 cores), its
+  throughput on 1 and 2 workers, and the client's peak memory as the bridge grows (flat).
 
 --quick shrinks every size so that CI runs it in well under a minute; it asserts nothing
 about time (these machines are shared and noisy). Times are best-of-repeats.
@@ -35,6 +38,9 @@ sys.path.insert(0, str(ROOT))
 
 import gallopkit  # noqa: E402
 from gallopkit.system import assemble, critical_wind_speed  # noqa: E402
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from bridge_bench import bench_bridge  # noqa: E402
 
 PAPER = ROOT / "params" / "paper.yaml"
 
@@ -268,7 +274,7 @@ def main(argv=None):
     res = {"gallopkit_version": gallopkit.__version__, "quick": args.quick}
     steps = [("critical_vs_solves", bench_critical_vs_solves), ("fig5", bench_fig5),
              ("modal_vs_fe", bench_modal_vs_fe), ("devices", bench_devices), ("fe_modes", bench_fe_modes),
-             ("sweeps", bench_sweeps)]
+             ("sweeps", bench_sweeps), ("bridge", lambda q: bench_bridge(q, _cluster, PeakRSS))]
     for name, fn in steps:
         if not args.json:
             print(f"... {name}", file=sys.stderr, flush=True)
