@@ -157,6 +157,22 @@ def test_the_sized_damper_meets_the_design_and_the_one_below_it_does_not(small):
     assert sized_any, "the test bridge sizes at least one stay"
 
 
+def test_the_scruton_numbers_of_the_sizing_grid_are_those_of_the_checked_modes(small):
+    _, b, ds = small
+    row, k = ROWS[0], 0
+    for j, c in enumerate(ds.sizing_coefficient.values[k]):
+        sc = [scruton_number(row["mass_per_length"], m["damping_ratio"], 1.25, row["width"])
+              for m in mode_table(stay_study(row, sized(c)))
+              if m["kind"] == "oscillatory" and m["n"] <= DESIGN["scruton_modes"]]
+        assert float(ds.sizing_min_scruton[k, j]) == pytest.approx(min(sc), rel=1e-12)
+    # installed: the flag is the limit on the same modes
+    for k, row in enumerate(ROWS):
+        sc = [scruton_number(row["mass_per_length"], m["damping_ratio"], 1.25, row["width"])
+              for m in mode_table(stay_study(row, installed(row)))
+              if m["kind"] == "oscillatory" and m["n"] <= DESIGN["scruton_modes"]]
+        assert int(ds.meets_scruton[k]) == int(min(sc) >= DESIGN["scruton_min"])
+
+
 def test_distributed_run_writes_the_file_of_the_in_process_run(small, tmp_path):
     path, b, ds = small
     a, c = tmp_path / "a.nc", tmp_path / "c.nc"
@@ -300,3 +316,29 @@ def test_the_example_bridge_loads_with_80_stays():
     assert L.min() > 50 and L.max() < 300
     a = np.array([b.allowed_position(i) for i in range(len(b.stays))])
     assert ((a > 0) & (a < 0.5)).all()
+
+
+def test_the_scruton_limit_applies_to_the_planes_the_damper_law_acts_in(tmp_path):
+    from gallopkit.bridges.stay import _damped_planes
+
+    assert _damped_planes([{"plane": "y"}]) == [1] and _damped_planes([{"plane": "x"}]) == [0]
+    assert _damped_planes([{"plane": "x"}, {"plane": "y"}]) == [0, 1]
+    assert _damped_planes([{"direction": 30.0}]) == [0, 1] and _damped_planes([{"direction": -90.0}]) == [0]
+    assert _damped_planes([]) == [1]
+    # a y-plane damper alone: the x plane (inherent damping only) is not what the limit checks
+    study = {**STUDY, "dampers": [STUDY["dampers"][0]]}
+    path = write_bridge(tmp_path, study=study, cables=CABLES.replace(",0.03,60000", ",,"),
+                        design={**DESIGN, "coefficients": {**DESIGN["coefficients"], "count": 2}})
+    b = load_bridge(path)
+    from dataclasses import replace
+
+    ds = run_bridge(replace(b, stays=b.stays[:1]), workers=0)
+    sx, sy = ds.scruton_number.sel(plane="x", mode=1).item(), ds.scruton_number.sel(plane="y", mode=1).item()
+    assert sx < 1.0 < sy  # 0.05 % inherent damping in x
+    row = ROWS[0]
+    c = float(ds.sizing_coefficient[0, -1])
+    dampers = [{"plane": "y", "position": DESIGN["damper_position"], "coefficient": c}]
+    sc = [scruton_number(row["mass_per_length"], m["damping_ratio"], 1.25, row["width"])
+          for m in mode_table(stay_study(row, dampers))
+          if m["kind"] == "oscillatory" and m["plane"] == "y" and m["n"] <= DESIGN["scruton_modes"]]
+    assert float(ds.sizing_min_scruton[0, -1]) == pytest.approx(min(sc), rel=1e-12)
