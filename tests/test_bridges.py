@@ -112,6 +112,9 @@ def test_small_bridge_equals_pointwise_results(small):
                 assert float(got.critical_wind_speed) == r.speed
                 assert int(got.system_mode) == r.system_mode and int(got.structural_mode) == r.structural_mode
                 assert str(got.critical_plane.values) == r.plane and float(got.frequency) == r.frequency
+                assert float(got.reduced_velocity) == r.reduced_velocity
+                assert int(got.truncation_doubtful) == r.truncation_doubtful
+                assert int(got.quasi_steady_doubtful) == r.quasi_steady_doubtful
         # modal damping and Scruton numbers of the installed damper, from the mode table
         p = stay_study(row, installed(row))
         for m in mode_table(p):

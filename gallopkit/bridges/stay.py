@@ -64,6 +64,9 @@ STAY_VARIABLES = {
     "critical_plane": (("case", "yaw"), "<U1", ""),
     "frequency": (("case", "yaw"), np.float64, math.nan),
     "unstable_at_start": (("case", "yaw"), np.int8, 0),
+    "reduced_velocity": (("case", "yaw"), np.float64, math.nan),
+    "quasi_steady_doubtful": (("case", "yaw"), np.int8, 0),
+    "truncation_doubtful": (("case", "yaw"), np.int8, 0),
     "damping_ratio": (("plane", "mode"), np.float64, math.nan),
     "scruton_number": (("plane", "mode"), np.float64, math.nan),
     "lowest_critical_speed": ((), np.float64, math.nan),
@@ -107,16 +110,13 @@ def _at_yaw(p: Params, yaw: float) -> Params:
 
 
 def _critical(p: Params, case: str):
-    """(speed or None, mode, structural mode, plane, frequency, unstable at start)."""
+    """The CriticalSpeed of `case` (None: unstable at the start of a Reynolds table)."""
     from ..system import UnstableAtStart, critical_wind_speed
 
     try:
-        r = critical_wind_speed(p, case)
+        return critical_wind_speed(p, case)
     except UnstableAtStart:
-        return None, -1, -1, "", math.nan, 1
-    if r.speed is None:
-        return None, -1, -1, "", math.nan, 0
-    return r.speed, r.system_mode, r.structural_mode, r.plane, r.frequency, 0
+        return None
 
 
 def _damping(p: Params, n_modes: int) -> np.ndarray:
@@ -180,8 +180,8 @@ class _Stay:
         for j in idx:
             pj = _at_yaw(p, self.yaws[j])
             for c, case in enumerate(self.cases):
-                s, *_, start = _critical(pj, case)
-                out[c, j] = -math.inf if start else (math.nan if s is None else s)
+                r = _critical(pj, case)
+                out[c, j] = -math.inf if r is None else (math.nan if r.speed is None else r.speed)
                 if stop_below is not None and out[c, j] < stop_below:
                     return out
         return out
@@ -209,10 +209,16 @@ def _solve(bridge: Bridge, i: int) -> dict:
     for j, b in enumerate(st.yaws):
         pj = _at_yaw(p, b)
         for c, case in enumerate(st.cases):
-            s, mode, smode, plane, freq, start = _critical(pj, case)
-            out["critical_wind_speed"][c, j] = math.nan if s is None else s
-            out["system_mode"][c, j], out["structural_mode"][c, j] = mode, smode
-            out["critical_plane"][c, j], out["frequency"][c, j], out["unstable_at_start"][c, j] = plane, freq, start
+            r = _critical(pj, case)
+            if r is None:
+                out["unstable_at_start"][c, j] = 1
+            elif r.speed is not None:
+                out["critical_wind_speed"][c, j] = r.speed
+                out["system_mode"][c, j], out["structural_mode"][c, j] = r.system_mode, r.structural_mode
+                out["critical_plane"][c, j], out["frequency"][c, j] = r.plane, r.frequency
+                out["reduced_velocity"][c, j] = math.nan if r.reduced_velocity is None else r.reduced_velocity
+                out["quasi_steady_doubtful"][c, j] = r.quasi_steady_doubtful
+                out["truncation_doubtful"][c, j] = r.truncation_doubtful
     crit = out["critical_wind_speed"]
     eff = np.where(out["unstable_at_start"] == 1, -math.inf, crit)
     if np.isfinite(eff).any() or np.isinf(eff).any():
