@@ -450,6 +450,7 @@ class _Partial:
     def __init__(self, output: Path, identity: dict, kind: str = "sweep"):
         self.output = output
         self.kind = kind  # the run's name in messages: 'sweep' or 'bridge'
+        self.unit = "stay(s)" if kind == "bridge" else "slab(s)"  # what a slab holds, in messages
 
         self.dir = Path(f"{output}.partial")
         self.identity = identity
@@ -529,7 +530,7 @@ class _Partial:
         if not resume:
             if manifest is not None or slabs:
                 print(f"gallopkit: replacing the partial {self.kind} {self.dir} left by an earlier run "
-                      f"({len(slabs)}{'' if n is None else f' of {n}'} slab(s) done; --resume would continue it)",
+                      f"({len(slabs)}{'' if n is None else f' of {n}'} {self.unit} done; --resume would continue it)",
                       file=sys.stderr, flush=True)
             self._clear()
             return
@@ -551,7 +552,7 @@ class _Partial:
         self.slab_rows = int(manifest["slab_rows"])
         self.done = {k: p for k, p in slabs.items() if k < int(manifest["n_slabs"])}
         print(f"gallopkit: resuming the {self.kind} from {self.dir}: {len(self.done)} of {manifest['n_slabs']} "
-              "slab(s) done", file=sys.stderr, flush=True)
+              f"{self.unit} done", file=sys.stderr, flush=True)
 
     # --- this run -----------------------------------------------------------------------
     def begin(self, slab_rows: int, n_rows: int) -> None:
