@@ -100,7 +100,7 @@ def sized(c):
 
 def test_small_bridge_equals_pointwise_results(small):
     _, b, ds = small
-    assert list(ds.cable.values) == ["A", "B", "C"] and (ds.status == 0).all()
+    assert list(ds.cable.values) == ["A", "B", "C"] and (ds.status == 0).all() and (ds.failure_reason == "").all()
     assert list(ds.yaw.values) == [30.0, 90.0, 150.0]
     for k, row in enumerate(ROWS):
         for j, yaw in enumerate(ds.yaw.values):
@@ -200,7 +200,7 @@ def test_a_failed_stay_is_recorded_and_the_others_complete(small, monkeypatch):
 
     monkeypatch.setattr(run, "solve_stay", fails_on_b)
     out = run_bridge(b, workers=0)
-    assert list(out.status.values) == [0, 1, 0]
+    assert list(out.status.values) == [0, 1, 0] and out.failure_reason.values[0] == ""
     assert "ValueError: the modes of this stay cannot be resolved" in str(out.failure_reason.values[1])
     assert np.isnan(out.critical_wind_speed.values[1]).all() and int(out.meets_design[1]) == -1
     for k in (0, 2):

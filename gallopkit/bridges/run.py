@@ -13,6 +13,7 @@ computation raises is recorded (``status`` 1, ``failure_reason``) and the others
 """
 from __future__ import annotations
 
+import dataclasses
 import os
 import sys
 from pathlib import Path
@@ -202,13 +203,14 @@ def _distributed(bridge, todo, workers, scheduler, keep) -> None:
     client, cluster = _client(workers if workers is not None else (os.cpu_count() or 1), scheduler)
     try:
         n_workers = max(1, len(client.scheduler_info()["workers"]))
-        shared = client.scatter(bridge, broadcast=True)
         queue = list(todo)
         flight = {}
 
         def submit():
+            # each task carries its own stay (a few kB), not a scattered bridge: a worker that
+            # dies then takes only its own stay with it
             i = queue.pop(0)
-            fut = client.submit(_safe, shared, i, pure=False)
+            fut = client.submit(_safe, dataclasses.replace(bridge, stays=(bridge.stays[i],)), 0, pure=False)
             flight[fut] = i
 
         for _ in range(min(len(queue), _PER_WORKER * n_workers + 1)):

@@ -202,7 +202,8 @@ def solve_stay(bridge: Bridge, i: int) -> dict:
 
 def _solve(bridge: Bridge, i: int) -> dict:
     st = _Stay(bridge, i)
-    out = failed_stay(bridge, "")
+    out = failed_stay(bridge, "")  # every array at its fill, then filled in
+    out["failure_reason"] = np.array("", out["failure_reason"].dtype)
     design = bridge.design
     p = bridge.stay_params(i)
     # --- the stay as installed: every case and yaw ---------------------------------------
