@@ -18,7 +18,9 @@ rate :math:`\max_k \mathrm{Re}\,\lambda_k(U)` of the eigenvalues crosses zero (d
    above zero and fall back between two samples): the cubic Hermite through values and
    slopes at both ends, or, without slopes, the quadratic through the last three samples
    (:func:`hermite_hump`, :func:`quadratic_hump`);
-4. refines the bracket of the first sign change by Brent's method to ``rtol``.
+4. refines the bracket of the first sign change by Brent's method to ``rtol``, unless the
+   solver's ``own_refine(lower, upper)`` answers for it (the bordered Hopf Newton of the
+   modal system, docs/theory.md (H1)-(H4)); Brent's method is its fallback.
 
 With ``near`` = (lo, hi), Brent's method starts from that bracket directly when the growth
 rate changes sign across it (a mesh study's finer mesh, after the coarser one showed the
@@ -155,7 +157,8 @@ def _carry(cur: Sample, new: Sample, match) -> None:
 def search(evaluate: Callable[[float], Sample], match: Callable[[Sample, Sample], tuple], stop: float, *,
            rtol: float, min_step: float, max_step: float, hump_floor: float,
            starts: Sequence[float] = (0.0,), near: tuple[float, float] | None = None,
-           growth: Callable[[float], float] | None = None) -> Onset:
+           growth: Callable[[float], float] | None = None,
+           own_refine: Callable[[Sample, Sample], float | None] | None = None) -> Onset:
     """Critical speed of the solver `evaluate` (module docstring).
 
     Parameters
@@ -181,6 +184,9 @@ def search(evaluate: Callable[[float], Sample], match: Callable[[Sample, Sample]
     growth : callable, optional
         ``growth(U) -> float``, the largest growth rate, for Brent's method (default
         ``evaluate(U).max_growth``); a solver may pass a cheaper one.
+    own_refine : callable, optional
+        ``own_refine(lower, upper) -> float or None``: the solver's own refinement of the first
+        bracket (the samples either side of the sign change); None hands it to Brent's method.
 
     Returns
     -------
@@ -213,6 +219,10 @@ def search(evaluate: Callable[[float], Sample], match: Callable[[Sample, Sample]
             new = evaluate(U_new)
         _carry(cur, new, match)
         if new.max_growth > 0.0:
+            if own_refine is not None:
+                u = own_refine(cur, new)
+                if u is not None:
+                    return Onset(float(u), cur, new)
             lo = cur.speed
             if lo == 0.0:
                 # a branch undamped at U = 0 is exactly 0 there: start Brent just above it

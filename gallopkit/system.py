@@ -172,6 +172,25 @@ class GallopingSystem:
         X = np.linalg.solve(Mx, self.B @ V)
         return -lam * np.diagonal(np.linalg.solve(V, X))
 
+    def derivative(self, wind_speed: float) -> tuple[np.ndarray, np.ndarray]:
+        r"""S(U) and dS/dU [1/s, 1/m] at one speed (docs/theory.md (H2)).
+
+        Velocity form: dS/dU = A. Derivative form, :math:`S = (I + UB)^{-1}J`:
+        :math:`dS/dU = -(I + UB)^{-1} B S`. A damping not linear in U: central differences
+        of S, as :meth:`slopes`.
+        """
+        U = float(wind_speed)
+        if self.phi_at is not None:
+            h = 1e-6 * max(U, 1.0)
+            lo = max(U - h, self.search_from)
+            return self._nonlinear(U), (self._nonlinear(U + h) - self._nonlinear(lo)) / (U + h - lo)
+        S = self.matrix(U)
+        if self.B is None:
+            return S, self.A
+        Mx = U * self.B
+        Mx[np.diag_indices(self.size)] += 1.0
+        return S, -np.linalg.solve(Mx, self.B @ S)
+
     def eigvals(self, wind_speed) -> np.ndarray:
         """System eigenvalues [1/s] at U_e (batched over an array of speeds)."""
         return np.linalg.eigvals(self.matrix(wind_speed))
@@ -335,6 +354,8 @@ class CriticalSpeed:
         Upper end of the search [m/s].
     quasi_steady_doubtful : bool
         reduced_velocity below ``analysis.reduced_velocity_threshold``.
+    evaluations : int
+        Full eigenvalue solves (eig or eigvals of S) the search made.
     truncation_doubtful : bool
         The mode that gallops is one of the top two of its plane's band: it couples to
         modes the expansion leaves out, and its speed can be far from the full-order answer
@@ -345,6 +366,8 @@ class CriticalSpeed:
         FE modes: the mesh's error estimate :math:`|U_{h/2} - U_h|` [m/s] from the same
         search on the mesh with every element halved (docs/theory.md (F5); ``inf`` when the
         two meshes disagree on whether the cable gallops in the range); None otherwise.
+    newton_solves : int
+        Bordered linear solves of the Hopf Newton (docs/theory.md (H2)); 0 for the march.
     """
 
     case: str
@@ -360,6 +383,7 @@ class CriticalSpeed:
     truncation_doubtful: bool = False
     elements: int | None = field(default=None, kw_only=True)
     error_estimate: float | None = field(default=None, kw_only=True)
+    newton_solves: int = field(default=0, kw_only=True)
 
     def as_dict(self) -> dict:
         """The onset as a JSON-ready dict; with FE modes also ``elements`` and ``error_estimate``."""
@@ -423,20 +447,117 @@ def _track(V_prev: np.ndarray, V_new: np.ndarray) -> np.ndarray:
     return cols
 
 
+@dataclass(frozen=True)
+class HopfPoint:
+    r"""A converged solution of the bordered Hopf system (docs/theory.md (H1)).
+
+    Attributes
+    ----------
+    speed : float
+        U_c [m/s], where the branch's eigenvalue is :math:`i\omega`.
+    frequency : float
+        :math:`\omega` [rad/s].
+    vector : complex ndarray, shape (n,)
+        The eigenvector v, :math:`c^H v = 1`.
+    iterations : int
+        Newton steps taken (one bordered linear solve each).
+    """
+
+    speed: float
+    frequency: float
+    vector: np.ndarray
+    iterations: int
+
+
+#: Newton on the bordered Hopf system stops when |dU| <= HOPF_TOL U (docs/theory.md (H3)).
+HOPF_TOL = 1e-12
+#: ... and gives up after this many steps (the start is within a bracket of the march).
+HOPF_MAX_ITER = 8
+#: (H4): at the Newton onset no eigenvalue may have Re above this fraction of max |lambda|.
+HOPF_GROWTH_TOL = 1e-12
+
+
+def hopf_point(system: GallopingSystem, speed: float, frequency: float, vector: np.ndarray,
+               bounds: tuple[float, float], *, tol: float = HOPF_TOL,
+               max_iter: int = HOPF_MAX_ITER) -> tuple[HopfPoint | None, int]:
+    r"""Newton on the bordered Hopf system :math:`(S(U) - i\omega I)v = 0`, :math:`c^H v = 1`
+    for the real U, :math:`\omega` and the complex v (docs/theory.md (H1)-(H3)).
+
+    Parameters
+    ----------
+    system : GallopingSystem
+    speed, frequency : float
+        Start U [m/s] and :math:`\omega` [rad/s].
+    vector : complex ndarray, shape (n,)
+        Start eigenvector; it also fixes the border :math:`c = v_0/(v_0^H v_0)`.
+    bounds : (float, float)
+        Every iterate must stay in [lo, hi] (the march's bracket, (H3)).
+
+    Returns
+    -------
+    (HopfPoint or None, int)
+        The converged point (None when an iterate leaves `bounds`, a step is not finite or
+        `max_iter` steps do not converge) and the number of bordered solves made.
+    """
+    lo, hi = bounds
+    n = system.size
+    v = np.asarray(vector, complex).copy()
+    c = v / np.vdot(v, v)  # c^H v0 = 1
+    U, om = float(speed), float(frequency)
+    K = np.zeros((2 * n + 2, 2 * n + 2))
+    eye = np.eye(n)
+    for it in range(1, max_iter + 1):
+        S, dS = system.derivative(U)
+        M = S - 1j * om * eye
+        r = M @ v
+        r2 = np.vdot(c, v) - 1.0
+        # (H2): the real form of [[S - i w I, S'v, -i v], [c^H, 0, 0]]
+        K[:n, :n], K[:n, n:2 * n] = M.real, -M.imag
+        K[n:2 * n, :n], K[n:2 * n, n:2 * n] = M.imag, M.real
+        g = dS @ v
+        K[:n, 2 * n], K[n:2 * n, 2 * n] = g.real, g.imag
+        K[:n, 2 * n + 1], K[n:2 * n, 2 * n + 1] = v.imag, -v.real  # -i v
+        ch = c.conj()
+        K[2 * n, :n], K[2 * n, n:2 * n] = ch.real, -ch.imag
+        K[2 * n + 1, :n], K[2 * n + 1, n:2 * n] = ch.imag, ch.real
+        K[2 * n:, 2 * n:] = 0.0
+        rhs = -np.concatenate([r.real, r.imag, [r2.real, r2.imag]])
+        try:
+            d = np.linalg.solve(K, rhs)
+        except np.linalg.LinAlgError:
+            return None, it
+        if not np.isfinite(d).all():
+            return None, it
+        v = v + d[:n] + 1j * d[n:2 * n]
+        U += d[2 * n]
+        om += d[2 * n + 1]
+        if not lo <= U <= hi:  # (H3): the iterate left the bracket
+            return None, it
+        if abs(d[2 * n]) <= tol * U:
+            return HopfPoint(U, om, v, it), it
+    return None, max_iter
+
+
 @single_blas_thread
 def critical_wind_speed(params: Params, case: str, *, n_modes: int | None = None, method: str | None = None,
                         system: GallopingSystem | None = None, rtol: float = 1e-9,
-                        estimate: bool | None = None) -> CriticalSpeed:
+                        estimate: bool | None = None, search: str = "hopf") -> CriticalSpeed:
     """Critical reference wind speed U_cr(z_e) of `case` (:func:`_critical`), and with FE
     modes the mesh's error estimate.
+
+    `search` 'hopf' (default) refines the march's first bracket by Newton on the bordered
+    Hopf system (docs/theory.md (H1)-(H4)), with Brent's method as its fallback; 'march'
+    is the march and Brent's method alone (the reference the first is tested against).
 
     With ``modal_method: fe`` (or `method` 'fe') the answer is that of the FE modes' mesh
     (``analysis.elements``), and `estimate` (default: True unless a `system` is given)
     repeats the search on the mesh with every element halved:
     ``error_estimate`` = :math:`|U_{h/2} - U_h|` (docs/theory.md (F5)).
     """
+    if search not in ("hopf", "march"):
+        raise ValueError(f"search = {search!r}: allowed are 'hopf' and 'march'")
     sysm = system if system is not None else assemble(params, case, n_modes, method)
-    res = _critical(params, case, sysm, rtol)
+    res = _critical(params, case, sysm, rtol, search)
     fe_frames = [f for f in sysm.coords.frames if hasattr(f, "element_quadrature")]  # FE modes
     if not fe_frames:
         return res
@@ -445,7 +566,7 @@ def critical_wind_speed(params: Params, case: str, *, n_modes: int | None = None
         estimate = system is None
     if not estimate:
         return dataclasses.replace(res, elements=elements)
-    fine = _critical(params, case, assemble(params, case, n_modes, method, split=2), rtol)
+    fine = _critical(params, case, assemble(params, case, n_modes, method, split=2), rtol, search)
     if res.speed is None and fine.speed is None:
         err = None
     elif res.speed is None or fine.speed is None:
@@ -455,7 +576,8 @@ def critical_wind_speed(params: Params, case: str, *, n_modes: int | None = None
     return dataclasses.replace(res, elements=elements, error_estimate=err)
 
 
-def _critical(params: Params, case: str, sysm: GallopingSystem, rtol: float) -> CriticalSpeed:
+def _critical(params: Params, case: str, sysm: GallopingSystem, rtol: float, search_kind: str = "hopf"
+              ) -> CriticalSpeed:
     """Critical reference wind speed U_cr(z_e) of `case` (the smallest U > 0 with max Re(eig S) = 0).
 
     The search of :func:`gallopkit.onset.search`, with this solver's slopes: from U = 0 it
@@ -465,8 +587,16 @@ def _critical(params: Params, case: str, sysm: GallopingSystem, rtol: float) -> 
     peaks above zero within it, until max Re changes sign; then Brent's method refines to
     `rtol`. It searches up to ``analysis.wind_speed.stop``. An undamped mode at zero wind
     whose growth rate rises with wind gives 0.
+
+    With `search_kind` 'hopf' the bracket is refined instead by Newton on the bordered Hopf
+    system (:func:`hopf_point`, docs/theory.md (H1)-(H3)) and the eigenvalue solve at the
+    onset, made for the labels anyway, confirms it (H4); a point that fails is handed to
+    Brent's method. With a damping linear in U and no near-defective pair, the solve at
+    U = 0 is skipped: S(0) = Lambda, eigenvectors the identity, slopes the diagonal of
+    dS/dU (H4). ``evaluations`` counts full eigenvalue solves, ``newton_solves`` the
+    bordered linear solves.
     """
-    from .onset import Sample, search
+    from .onset import Sample, hermite_hump, search
 
     stop = float(params.analysis.wind_speed.stop)
     thresh = params.analysis.reduced_velocity_threshold
@@ -475,6 +605,8 @@ def _critical(params: Params, case: str, sysm: GallopingSystem, rtol: float) -> 
     number_of = np.empty(sysm.size, int)
     number_of[order0] = np.arange(1, sysm.size + 1)  # coordinate index -> system mode number at U=0
     evals = 0
+    newton = 0
+    hopf = search_kind == "hopf"
 
     def describe(U, lam, V, i, label):
         part = sysm.participation(V[:, [i]])[:, 0]
@@ -489,7 +621,7 @@ def _critical(params: Params, case: str, sysm: GallopingSystem, rtol: float) -> 
         # a top-of-band mode couples to the modes left out (no coupling between pairs in 2.ii, 2.iii)
         truncated = case not in ("2.ii", "2.iii") and n_k > top - 2 and top > 2
         return CriticalSpeed(case, U, int(label), n_k, plane, f, rv, stop,
-                             bool(doubtful or (U == 0.0)), evals, bool(truncated))
+                             bool(doubtful or (U == 0.0)), evals, bool(truncated), newton_solves=newton)
 
     # U = 0: S = Lambda is diagonal. Undamped coordinates (Re lambda = 0) gallop at once if
     # the wind drives them; their slopes are the eigenvalues of A on the degenerate group.
@@ -498,6 +630,7 @@ def _critical(params: Params, case: str, sysm: GallopingSystem, rtol: float) -> 
     u0 = sysm.search_from
     if not sysm.linear:  # a Reynolds-dependent table: the search starts where the table starts
         g0 = float(np.linalg.eigvals(sysm.matrix(u0)).real.max())
+        evals += 1
         if g0 > 0.0:
             raise UnstableAtStart(u0, f"case {case}: ")
         undamped = np.zeros_like(undamped)
@@ -523,6 +656,11 @@ def _critical(params: Params, case: str, sysm: GallopingSystem, rtol: float) -> 
 
     def evaluate(U):
         nonlocal evals
+        if hopf and U == 0.0 and sysm.linear and sysm.J is None:
+            # (H4): S(0) = Lambda, no solve; slopes are the diagonal of dS/dU at 0
+            n = sysm.size
+            return Sample(U, lam0.real.copy(), np.diagonal(sysm.first_order).real.copy(), ~undamped,
+                          (lam0.copy(), np.eye(n, dtype=complex)))
         evals += 1
         lam, V, sl = _eig_with_slopes(sysm, U)
         mask = None
@@ -540,13 +678,58 @@ def _critical(params: Params, case: str, sysm: GallopingSystem, rtol: float) -> 
         evals += 1
         return float(np.linalg.eigvals(sysm.matrix(u)).real.max())
 
+    confirmed = {}
+
+    def refine(lower, upper):
+        """(H1)-(H4): Newton from the crossing branch at the upper end, confirmed by the
+        eigenvalue solve at the onset; None hands the bracket to Brent's method."""
+        nonlocal evals, newton
+        lo, hi = lower.speed, upper.speed
+        lam_u, V_u = upper.state
+        j_l = _track(V_u, lower.state[1])  # entry j of `upper` continues entry j_l[j] of `lower`
+        g_l, g_u = lower.growth[j_l], upper.growth
+        rising = np.flatnonzero((g_u > 0.0) & (g_l <= 0.0))
+        if rising.size == 0:
+            return None
+        # the branch whose linear interpolant crosses first; of a conjugate pair, Im >= 0
+        t = -g_l[rising] / (g_u[rising] - g_l[rising])
+        key = np.lexsort((lam_u.imag[rising] < 0, np.round(t, 12)))
+        j = rising[key[0]]
+        U0 = lo + (hi - lo) * float(np.clip(t[key[0]], 0.01, 1.0))
+        point, k = hopf_point(sysm, U0, float(lam_u[j].imag), V_u[:, j], (lo, hi))
+        newton += k
+        if point is None:
+            return None
+        Uc = point.speed
+        lam_c, V_c = np.linalg.eig(sysm.matrix(Uc))
+        evals += 1
+        confirmed["eig"] = (Uc, lam_c, V_c)  # the labels' solve, whatever the verdict
+        scale = float(np.abs(lam_c).max())
+        tol = HOPF_GROWTH_TOL * scale
+        i_c = int(np.argmin(np.abs(lam_c - 1j * point.frequency)))
+        if abs(lam_c[i_c] - 1j * point.frequency) > 1e-8 * scale or lam_c.real.max() > tol:
+            return None
+        if _track(V_u, V_c)[j] != i_c:  # Newton followed another branch than the one that crossed
+            return None
+        # no other branch humps above zero between lo and Uc (Hermite, as the march)
+        sl_c = sysm.slopes(Uc, lam_c, V_c).real
+        p_l = _track(lower.state[1], V_c)
+        others = np.flatnonzero(np.abs(lam_c.real[p_l]) > tol)
+        if others.size and hermite_hump(lo, lower.growth[others], lower.slope[others], Uc,
+                                        lam_c.real[p_l[others]], sl_c[p_l[others]]):
+            return None
+        return Uc
+
     res = search(evaluate, match, stop, rtol=rtol, min_step=1e-6 * stop, max_step=stop / 4.0,
-                 hump_floor=1e-3 * stop, growth=fmax, starts=(u0,))
+                 hump_floor=1e-3 * stop, growth=fmax, starts=(u0,), own_refine=refine if hopf else None)
     if res.speed is None:
-        return CriticalSpeed(case, None, None, None, None, None, None, stop, False, evals)
+        return CriticalSpeed(case, None, None, None, None, None, None, stop, False, evals, newton_solves=newton)
     Uc = res.speed
-    lam_c, V_c = np.linalg.eig(sysm.matrix(Uc))
-    evals += 1
+    if confirmed.get("eig", (None,))[0] == Uc:
+        _, lam_c, V_c = confirmed["eig"]
+    else:
+        lam_c, V_c = np.linalg.eig(sysm.matrix(Uc))
+        evals += 1
     perm = _track(res.upper.state[1], V_c)  # lam_c[perm[j]] continues entry j of the bracket's upper end
     branch = np.empty(sysm.size, int)
     branch[perm] = res.upper.branch
