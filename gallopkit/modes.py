@@ -32,6 +32,8 @@ References
 """
 from __future__ import annotations
 
+import contextlib
+import contextvars
 import math
 from dataclasses import dataclass, field, replace
 
@@ -54,6 +56,7 @@ __all__ = [
     "string_modes",
     "mode_shapes",
     "quadrature",
+    "carry_roots",
     "RootFindingError",
 ]
 
@@ -286,7 +289,7 @@ def exact_wavenumbers(a: float, eta: float, n_modes: int):
     m = n_modes + 4 + n_modes // 5
     for _ in range(4):
         try:
-            theta, gamma = _roots(a, eta, m, np.inf)
+            theta, gamma = _carried_roots(a, eta, m, np.inf)
             return theta[:n_modes], gamma
         except _Unpaired:  # the top branch met one that was not followed: follow more
             m += 4
@@ -320,7 +323,7 @@ def band_wavenumbers(a: float, eta: float, n_modes: int):
     while True:
         # a branch beyond this modulus is outside the band of any of the first m roots
         try:
-            theta, gamma = _roots(a, eta, m, escape=(m + 2) * np.pi)
+            theta, gamma = _carried_roots(a, eta, m, (m + 2) * np.pi)
         except _Unpaired:
             m += 4
             continue
@@ -351,6 +354,111 @@ def _check_root_args(a, eta, n_modes):
         raise ValueError(f"eta = c/sqrt(Tm) = {eta} must be a finite number >= 0")
     if n_modes < 1:
         raise ValueError(f"n_modes = {n_modes} must be >= 1")
+
+
+# ---------------------------------------------------------------------------------------
+# Carrying roots between neighbouring calls
+#: A warm root may move by at most this fraction of its distance to the nearest other root.
+CARRY_MOVE = 0.25
+#: Identical inputs remembered per context (oldest dropped first).
+CARRY_MEMORY = 256
+
+
+class RootCarry:
+    """The state of one :func:`carry_roots` context: the last roots per (a, branches, escape,
+    side of eta = 2), the results of identical inputs, and counts of warm and cold solves."""
+
+    def __init__(self):
+        self.last: dict = {}
+        self.same: dict = {}
+        self.warm = 0
+        self.cold = 0
+        self.reused = 0
+        self.memo: dict = {}  # other pure results keyed by their inputs (damper_modes)
+
+    def roots(self, a, eta, m, escape):
+        exact = (a, eta, m, escape)
+        if exact in self.same:
+            self.reused += 1
+            theta, gamma = self.same[exact]
+            return theta.copy(), gamma
+        side = (a, m, escape, eta > 2.0)
+        theta = None
+        if side in self.last:
+            theta = _warm_roots(self.last[side], a, eta, escape)
+        if theta is None:
+            theta, gamma = _roots(a, eta, m, escape)
+            self.cold += 1
+        else:
+            gamma = non_oscillatory_wavenumber(a, eta) if eta > 2.0 else None
+            self.warm += 1
+        self.last[side] = theta.copy()
+        if len(self.same) >= CARRY_MEMORY:
+            self.same.pop(next(iter(self.same)))
+        self.same[exact] = (theta.copy(), gamma)
+        return theta, gamma
+
+
+_CARRY: contextvars.ContextVar = contextvars.ContextVar("gallopkit_carry_roots", default=None)
+
+
+@contextlib.contextmanager
+def carry_roots():
+    """Within the block, :func:`band_wavenumbers` and :func:`exact_wavenumbers` start from the
+    roots of the previous call with the same d/L, number of modes and side of eta = 2, by
+    Newton polish, and identical inputs return the stored result (bit-identical); the
+    exact modes of one plane (:func:`damper_modes`) are reused for identical inputs too.
+
+    A warm start is kept only if every root converged, none moved by more than
+    :data:`CARRY_MOVE` of its distance to the nearest other root, the roots are distinct,
+    none left the band's escape radius and no two form a close pair; otherwise the full
+    continuation answers. The state lives in a :mod:`contextvars` variable, so it is per
+    task (thread, asyncio task) and the results depend only on the sequence of calls made
+    inside the block. Nested blocks start afresh. Yields the :class:`RootCarry` (its
+    ``warm``, ``cold`` and ``reused`` counts).
+
+    Examples
+    --------
+    >>> with carry_roots():                       # doctest: +SKIP
+    ...     for c in coefficients:
+    ...         critical_wind_speed(params_with(c), "full")
+    """
+    token = _CARRY.set(RootCarry())
+    try:
+        yield _CARRY.get()
+    finally:
+        _CARRY.reset(token)
+
+
+def _carried_roots(a, eta, m, escape):
+    carry = _CARRY.get()
+    if carry is None or eta == 0.0:  # eta = 0: the roots n pi are exact as they are
+        return _roots(a, eta, m, escape)
+    return carry.roots(a, eta, m, escape)
+
+
+def _warm_roots(prev, a, eta, escape):
+    """The roots at `eta` by Newton from `prev` (those of a neighbouring eta on the same side
+    of 2, frequency order), with the checks of :func:`carry_roots`; None if any fails."""
+    m = prev.size
+    if m < 2 or (np.abs(np.diff(prev)) < PAIR_GAP).any():
+        return None  # a close pair is refined as one by the continuation: leave it to it
+    theta, conv, _ = _newton(prev, a, np.full(m, float(eta)), "eta", max_iter=12)
+    if not conv.all() or not np.isfinite(theta).all():
+        return None
+    gap = np.abs(prev[:, None] - prev[None, :])
+    np.fill_diagonal(gap, np.inf)
+    if (np.abs(theta - prev) > CARRY_MOVE * gap.min(axis=1)).any() or (np.abs(theta) > escape).any():
+        return None
+    try:
+        theta = _polish(theta, a, eta)
+        theta = theta[_frequency_order_index(theta)]
+        if (np.abs(np.diff(theta)) < PAIR_GAP).any():
+            return None
+        _check_distinct(theta, a, eta)
+    except RootFindingError:
+        return None
+    return theta
 
 
 def _roots(a, eta, m, escape):
@@ -1027,6 +1135,23 @@ def damper_modes(length: float, tension: float, mass_per_length: float, position
     """
     if method not in ("exact", "asymptotic"):
         raise ValueError(f"modal_method = {method!r}: allowed are 'exact' and 'asymptotic'")
+    carry = _CARRY.get()
+    if carry is None or position is None:
+        return _damper_modes(length, tension, mass_per_length, position, coefficient, n_modes, method, plane,
+                             structural_damping_ratio)
+    # inside carry_roots(): identical structure (a yaw loop) gives the same, immutable, modes
+    key = ("damper_modes", float(length), float(tension), float(mass_per_length), float(position),
+           float(coefficient), int(n_modes), method, plane, float(structural_damping_ratio))
+    if key not in carry.memo:
+        if len(carry.memo) >= CARRY_MEMORY:
+            carry.memo.pop(next(iter(carry.memo)))
+        carry.memo[key] = _damper_modes(length, tension, mass_per_length, position, coefficient, n_modes, method,
+                                        plane, structural_damping_ratio)
+    return carry.memo[key]
+
+
+def _damper_modes(length, tension, mass_per_length, position, coefficient, n_modes, method, plane,
+                  structural_damping_ratio) -> Modes:
     if position is None:
         n = np.arange(1, n_modes + 1)
         return Modes(plane, length, tension, mass_per_length, None, 0.0, "string", n,

@@ -34,7 +34,7 @@ from typing import Any, Callable, Sequence
 import numpy as np
 from scipy.optimize import brentq
 
-__all__ = ["Sample", "Onset", "search", "predict_crossing", "hermite_hump", "quadratic_hump"]
+__all__ = ["Sample", "Onset", "search", "predict_crossing", "hermite_hump", "hermite_crossing", "quadratic_hump"]
 
 _GRID = np.linspace(0.0, 1.0, 17)  # points at which an interpolant is tested for a hump
 
@@ -109,6 +109,24 @@ def hermite_hump(u0: float, r0, s0, u1: float, r1, s1) -> bool:
     p = ((2 * t**3 - 3 * t**2 + 1) * r0 + (t**3 - 2 * t**2 + t) * h * s0
          + (-2 * t**3 + 3 * t**2) * r1 + (t**3 - t**2) * h * s1)
     return bool(p.max() > 0.0)
+
+
+def hermite_crossing(u0: float, r0, s0, u1: float, r1, s1, points: int = 65) -> np.ndarray:
+    """Where the cubic Hermite interpolant (values r, slopes s at u0 and u1) of each branch
+    first rises through zero on (u0, u1] [m/s], linear between `points` samples; NaN for a
+    branch that does not."""
+    t = np.linspace(0.0, 1.0, points)[:, None]
+    h = u1 - u0
+    r0, s0, r1, s1 = (np.atleast_1d(np.asarray(x, float)) for x in (r0, s0, r1, s1))
+    p = ((2 * t**3 - 3 * t**2 + 1) * r0 + (t**3 - 2 * t**2 + t) * h * s0
+         + (-2 * t**3 + 3 * t**2) * r1 + (t**3 - t**2) * h * s1)
+    up = (p[:-1] <= 0.0) & (p[1:] > 0.0)
+    out = np.full(r0.size, np.nan)
+    for k in np.flatnonzero(up.any(axis=0)):
+        i = int(np.argmax(up[:, k]))
+        f = p[i, k] / (p[i, k] - p[i + 1, k])
+        out[k] = u0 + h * float(t[i, 0] + f * (t[i + 1, 0] - t[i, 0]))
+    return out
 
 
 def quadratic_hump(U0: float, r0, U1: float, r1, U2: float, r2) -> bool:

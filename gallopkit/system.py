@@ -596,7 +596,7 @@ def _critical(params: Params, case: str, sysm: GallopingSystem, rtol: float, sea
     dS/dU (H4). ``evaluations`` counts full eigenvalue solves, ``newton_solves`` the
     bordered linear solves.
     """
-    from .onset import Sample, hermite_hump, search
+    from .onset import Sample, hermite_crossing, hermite_hump, search
 
     stop = float(params.analysis.wind_speed.stop)
     thresh = params.analysis.reduced_velocity_threshold
@@ -687,15 +687,17 @@ def _critical(params: Params, case: str, sysm: GallopingSystem, rtol: float, sea
         lo, hi = lower.speed, upper.speed
         lam_u, V_u = upper.state
         j_l = _track(V_u, lower.state[1])  # entry j of `upper` continues entry j_l[j] of `lower`
-        g_l, g_u = lower.growth[j_l], upper.growth
-        rising = np.flatnonzero((g_u > 0.0) & (g_l <= 0.0))
-        if rising.size == 0:
+        rising = np.flatnonzero(upper.growth > 0.0)
+        # the branch whose Hermite interpolant crosses first (H3); of a conjugate pair, Im >= 0
+        cross = hermite_crossing(lo, lower.growth[j_l[rising]], lower.slope[j_l[rising]], hi,
+                                 upper.growth[rising], upper.slope[rising])
+        ok = np.isfinite(cross)
+        if not ok.any():
             return None
-        # the branch whose linear interpolant crosses first; of a conjugate pair, Im >= 0
-        t = -g_l[rising] / (g_u[rising] - g_l[rising])
-        key = np.lexsort((lam_u.imag[rising] < 0, np.round(t, 12)))
+        rising, cross = rising[ok], cross[ok]
+        key = np.lexsort((lam_u.imag[rising] < 0, np.round(cross / hi, 12)))
         j = rising[key[0]]
-        U0 = lo + (hi - lo) * float(np.clip(t[key[0]], 0.01, 1.0))
+        U0 = float(cross[key[0]])
         point, k = hopf_point(sysm, U0, float(lam_u[j].imag), V_u[:, j], (lo, hi))
         newton += k
         if point is None:
