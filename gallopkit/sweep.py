@@ -66,18 +66,21 @@ def _block(data, keys, case, *arrays):
     """One task: the points of a chunk. A point whose computation raises (a combination of
     values the parameters refuse, a root finder that fails) is recorded as failed, with
     the reason; the others are kept."""
+    from .modes import carry_roots
+
     shape = arrays[0].shape
     out = (np.empty(shape), np.empty(shape, np.int32), np.empty(shape, np.int32),
            np.empty(shape, "<U1"), np.empty(shape), np.zeros(shape, np.int8), np.full(shape, "", dtype=object))
-    for idx in np.ndindex(shape):
-        vals = tuple(a[idx].item() for a in arrays)
-        try:
-            res = _point(data, keys, vals, case)
-        except Exception as exc:  # noqa: BLE001 - the point is recorded as failed, with why
-            res = _FAILED
-            out[5][idx], out[6][idx] = 1, _reason(exc)
-        for o, r in zip(out, res):
-            o[idx] = r
+    with carry_roots():  # neighbouring points start from each other's roots (one chunk, in order)
+        for idx in np.ndindex(shape):
+            vals = tuple(a[idx].item() for a in arrays)
+            try:
+                res = _point(data, keys, vals, case)
+            except Exception as exc:  # noqa: BLE001 - the point is recorded as failed, with why
+                res = _FAILED
+                out[5][idx], out[6][idx] = 1, _reason(exc)
+            for o, r in zip(out, res):
+                o[idx] = r
     return out
 
 
@@ -227,7 +230,8 @@ def sweep(params: Params, vary: Mapping[str, Sequence], case: str = "1.i", *, ou
         Address of an existing dask.distributed scheduler (``tcp://host:8786``); overrides
         `workers`.
     points_per_chunk : int, optional
-        Grid points per task (default: about 8 tasks per worker, at most 500 points).
+        Grid points per task (default: an eighth of the grid, at most 500 points, whatever
+        the number of workers: the results do not depend on the cluster).
     progress : bool
         Show a progress bar.
     resume : bool
@@ -273,7 +277,10 @@ def _run(params, vary, case, output, store, workers, scheduler, points_per_chunk
     client, cluster = _client(workers, scheduler)
     try:
         n_workers = max(1, len(client.scheduler_info()["workers"]))
-        ppc = points_per_chunk or max(1, min(500, n_points // (8 * n_workers)))
+        # the chunk layout is a function of the grid alone, never of the workers: a chunk's
+        # points carry their roots from one to the next (modes.carry_roots), so its
+        # boundaries decide the last bits, and the results must not depend on the cluster
+        ppc = points_per_chunk or max(1, min(500, n_points // 8))
         # chunk the leading dimensions so that a chunk holds about ppc points
         chunks, left = [], ppc
         for n in reversed(shape):
@@ -291,9 +298,12 @@ def _run(params, vary, case, output, store, workers, scheduler, points_per_chunk
             _report_failures(ds.status.values, ds.failure_reason.values)
             return ds
         row = int(np.prod(shape[1:])) if len(shape) > 1 else 1
-        # a slab: two tasks a worker (the unit an interrupted sweep keeps), four in flight
-        store.begin(slab_rows=max(1, (2 * n_workers * ppc) // row), n_rows=shape[0])
-        _compute(client, vary, data, case, tuple(chunks), store, progress, row)
+        # a slab (the unit an interrupted sweep keeps): about two chunks, whole chunks only so
+        # that the chunk layout is the same in every slab; two slabs a worker in flight
+        base = max(1, (2 * ppc) // row)
+        store.begin(slab_rows=chunks[0] * -(-base // chunks[0]), n_rows=shape[0])
+        _compute(client, vary, data, case, tuple(chunks), store, progress, row,
+                 in_flight=max(_IN_FLIGHT, 2 * n_workers))
     finally:
         _close(client, cluster)
     _assemble(vary, attrs, store, output)
@@ -612,13 +622,14 @@ def _slab_arrays(values) -> dict:
     return out
 
 
-#: Slabs in flight at a time.
+#: Slabs in flight at a time, at least (two a worker beyond).
 _IN_FLIGHT = 4
 
 
-def _compute(client, vary, data, case, chunks, store: _Partial, progress: bool, row: int) -> None:
+def _compute(client, vary, data, case, chunks, store: _Partial, progress: bool, row: int,
+             in_flight: int = 4) -> None:
     """Compute the slabs (along the first dimension) that the partial store lacks and store
-    each as it completes; a few slabs (:data:`_IN_FLIGHT`) are in flight at a time and each
+    each as it completes; a few slabs (`in_flight`) are in flight at a time and each
     slab's graph is built only when it is submitted, so the client holds no more than those
     whatever the size of the sweep. A stored slab that is damaged is computed again."""
     def intact(k):
@@ -640,10 +651,10 @@ def _compute(client, vary, data, case, chunks, store: _Partial, progress: bool, 
         def submit(k):
             return client.compute([r.data for r in _lazy(vary, data, case, chunks, store.slabs[k])])
 
-        pending = [(k, submit(k)) for k in todo[: _IN_FLIGHT - 1]]
+        pending = [(k, submit(k)) for k in todo[: in_flight - 1]]
         for i in range(len(todo)):
-            if i + _IN_FLIGHT - 1 < len(todo):
-                pending.append((todo[i + _IN_FLIGHT - 1], submit(todo[i + _IN_FLIGHT - 1])))
+            if i + in_flight - 1 < len(todo):
+                pending.append((todo[i + in_flight - 1], submit(todo[i + in_flight - 1])))
             k, futs = pending.pop(0)
             store.store(k, _slab_arrays([f.result() for f in futs]))
             if bar is not None:
