@@ -20,7 +20,8 @@ rate :math:`\max_k \mathrm{Re}\,\lambda_k(U)` of the eigenvalues crosses zero (d
    (:func:`hermite_hump`, :func:`quadratic_hump`);
 4. refines the bracket of the first sign change by Brent's method to ``rtol``, unless the
    solver's ``own_refine(lower, upper)`` answers for it (the bordered Hopf Newton of the
-   modal system, docs/theory.md (H1)-(H4)); Brent's method is its fallback.
+   modal system, docs/theory.md (H1)-(H5)), which is also asked ahead of each stable
+   sample; Brent's method and the march are its fallbacks.
 
 With ``near`` = (lo, hi), Brent's method starts from that bracket directly when the growth
 rate changes sign across it (a mesh study's finer mesh, after the coarser one showed the
@@ -204,7 +205,10 @@ def search(evaluate: Callable[[float], Sample], match: Callable[[Sample, Sample]
         ``evaluate(U).max_growth``); a solver may pass a cheaper one.
     own_refine : callable, optional
         ``own_refine(lower, upper) -> float or None``: the solver's own refinement of the first
-        bracket (the samples either side of the sign change); None hands it to Brent's method.
+        bracket (the samples either side of the sign change), None handing it to Brent's
+        method; it is also asked, with ``upper`` None, for an onset within the next step
+        ahead of each stable sample ``lower`` (None: the march steps on). Its answer's
+        Onset has ``lower`` and ``upper`` both that sample.
 
     Returns
     -------
@@ -229,6 +233,10 @@ def search(evaluate: Callable[[float], Sample], match: Callable[[Sample, Sample]
         if cur.max_growth > 0.0:
             return Onset(0.0, prev, cur)
     while True:
+        if own_refine is not None:
+            u = own_refine(cur, None)
+            if u is not None:
+                return Onset(float(u), cur, cur)
         step = min(max(_step(prev, cur, match, max_step), min_step), max_step)
         U_new = min(cur.speed + step, stop)
         new = evaluate(U_new)

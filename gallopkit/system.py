@@ -680,55 +680,77 @@ def _critical(params: Params, case: str, sysm: GallopingSystem, rtol: float, sea
 
     confirmed = {}
 
+    max_step = stop / 4.0
+
     def refine(lower, upper):
-        """(H1)-(H4): Newton from the crossing branch at the upper end, confirmed by the
-        eigenvalue solve at the onset; None hands the bracket to Brent's method."""
+        """(H1)-(H4): Newton from the branch that crosses first, confirmed by the eigenvalue
+        solve at the onset. With `upper` the bracket of the march, from that branch at its
+        upper end; with `upper` None, ahead of the stable sample `lower` (H5), from the
+        branch whose tangent predicts the nearest crossing within one march step. None
+        hands the bracket to Brent's method, or the step to the march."""
         nonlocal evals, newton
-        lo, hi = lower.speed, upper.speed
-        lam_u, V_u = upper.state
-        j_l = _track(V_u, lower.state[1])  # entry j of `upper` continues entry j_l[j] of `lower`
-        rising = np.flatnonzero(upper.growth > 0.0)
-        # the branch whose Hermite interpolant crosses first (H3); of a conjugate pair, Im >= 0
-        cross = hermite_crossing(lo, lower.growth[j_l[rising]], lower.slope[j_l[rising]], hi,
-                                 upper.growth[rising], upper.slope[rising])
-        ok = np.isfinite(cross)
-        if not ok.any():
-            return None
-        rising, cross = rising[ok], cross[ok]
-        key = np.lexsort((lam_u.imag[rising] < 0, np.round(cross / hi, 12)))
-        j = rising[key[0]]
-        U0 = float(cross[key[0]])
-        point, k = hopf_point(sysm, U0, float(lam_u[j].imag), V_u[:, j], (lo, hi))
+        lo = lower.speed
+        if upper is None:
+            slope, growth = lower.slope, lower.growth
+            cand = np.flatnonzero((slope > 0) & (True if lower.predictable is None else lower.predictable))
+            if cand.size == 0:
+                return None
+            ahead = -growth[cand] / slope[cand]
+            hi = min(lo + max_step, stop)
+            fits = ahead <= hi - lo
+            if not fits.any():
+                return None
+            cand, ahead = cand[fits], ahead[fits]
+            lam_f, V_f = lower.state
+            key = np.lexsort((lam_f.imag[cand] < 0, np.round(ahead / hi, 12)))
+            j, U0, source = cand[key[0]], lo + float(ahead[key[0]]), lower
+        else:
+            hi = upper.speed
+            lam_f, V_f = upper.state
+            j_l = _track(V_f, lower.state[1])  # entry j of `upper` continues entry j_l[j] of `lower`
+            rising = np.flatnonzero(upper.growth > 0.0)
+            # the branch whose Hermite interpolant crosses first (H3); of a conjugate pair, Im >= 0
+            cross = hermite_crossing(lo, lower.growth[j_l[rising]], lower.slope[j_l[rising]], hi,
+                                     upper.growth[rising], upper.slope[rising])
+            ok = np.isfinite(cross)
+            if not ok.any():
+                return None
+            rising, cross = rising[ok], cross[ok]
+            key = np.lexsort((lam_f.imag[rising] < 0, np.round(cross / hi, 12)))
+            j, U0, source = rising[key[0]], float(cross[key[0]]), upper
+        point, k = hopf_point(sysm, U0, float(lam_f[j].imag), V_f[:, j], (lo, hi))
         newton += k
         if point is None:
             return None
         Uc = point.speed
         lam_c, V_c = np.linalg.eig(sysm.matrix(Uc))
         evals += 1
-        confirmed["eig"] = (Uc, lam_c, V_c)  # the labels' solve, whatever the verdict
+        confirmed["eig"] = (Uc, lam_c, V_c, source)  # the labels' solve, whatever the verdict
         scale = float(np.abs(lam_c).max())
         tol = HOPF_GROWTH_TOL * scale
         i_c = int(np.argmin(np.abs(lam_c - 1j * point.frequency)))
         if abs(lam_c[i_c] - 1j * point.frequency) > 1e-8 * scale or lam_c.real.max() > tol:
             return None
-        if _track(V_u, V_c)[j] != i_c:  # Newton followed another branch than the one that crossed
+        if _track(V_f, V_c)[j] != i_c:  # Newton followed another branch than the one that crossed
             return None
-        # no other branch humps above zero between lo and Uc (Hermite, as the march)
+        # (H4) no branch rises above zero between lo and Uc (Hermite, as the march), and the
+        # one at zero crosses upward there
         sl_c = sysm.slopes(Uc, lam_c, V_c).real
+        if not sl_c[i_c] > 0.0:
+            return None
         p_l = _track(lower.state[1], V_c)
-        others = np.flatnonzero(np.abs(lam_c.real[p_l]) > tol)
-        if others.size and hermite_hump(lo, lower.growth[others], lower.slope[others], Uc,
-                                        lam_c.real[p_l[others]], sl_c[p_l[others]]):
+        end = np.minimum(lam_c.real[p_l], 0.0)
+        if hermite_hump(lo, lower.growth, lower.slope, Uc, end, sl_c[p_l]):
             return None
         return Uc
 
-    res = search(evaluate, match, stop, rtol=rtol, min_step=1e-6 * stop, max_step=stop / 4.0,
+    res = search(evaluate, match, stop, rtol=rtol, min_step=1e-6 * stop, max_step=max_step,
                  hump_floor=1e-3 * stop, growth=fmax, starts=(u0,), own_refine=refine if hopf else None)
     if res.speed is None:
         return CriticalSpeed(case, None, None, None, None, None, None, stop, False, evals, newton_solves=newton)
     Uc = res.speed
     if confirmed.get("eig", (None,))[0] == Uc:
-        _, lam_c, V_c = confirmed["eig"]
+        _, lam_c, V_c, _ = confirmed["eig"]
     else:
         lam_c, V_c = np.linalg.eig(sysm.matrix(Uc))
         evals += 1
