@@ -546,7 +546,7 @@ def critical_wind_speed(params: Params, case: str, *, n_modes: int | None = None
     modes the mesh's error estimate.
 
     `search` 'hopf' (default) refines the march's first bracket by Newton on the bordered
-    Hopf system (docs/theory.md (H1)-(H4)), with Brent's method as its fallback; 'march'
+    Hopf system (docs/theory.md (H1)-(H5)), with Brent's method as its fallback; 'march'
     is the march and Brent's method alone (the reference the first is tested against).
 
     With ``modal_method: fe`` (or `method` 'fe') the answer is that of the FE modes' mesh
@@ -683,7 +683,7 @@ def _critical(params: Params, case: str, sysm: GallopingSystem, rtol: float, sea
     max_step = stop / 4.0
 
     def refine(lower, upper):
-        """(H1)-(H4): Newton from the branch that crosses first, confirmed by the eigenvalue
+        """(H1)-(H5): Newton from the branch that crosses first, confirmed by the eigenvalue
         solve at the onset. With `upper` the bracket of the march, from that branch at its
         upper end; with `upper` None, ahead of the stable sample `lower` (H5), from the
         branch whose tangent predicts the nearest crossing within one march step. None

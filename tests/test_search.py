@@ -1,4 +1,4 @@
-"""The critical-speed search by Newton on the bordered Hopf system (docs/theory.md (H1)-(H4))
+"""The critical-speed search by Newton on the bordered Hopf system (docs/theory.md (H1)-(H5))
 against the march and Brent's method, and roots carried between neighbouring points
 (gallopkit.modes.carry_roots)."""
 import numpy as np
