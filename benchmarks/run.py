@@ -3,6 +3,10 @@
     python benchmarks/run.py [--quick] [--json]
 
 - critical speed against the bare eigenvalue solves it needs (target <= 3x);
+- search: the bordered Hopf Newton against the march and Brent's method on the same points,
+  N = 10 and 40 (targets >= 2x and >= 2.5x, identical labels, speeds to 1e-9, eigenvalue
+  solves a point), one critical speed against 3 bare eigvals of its size, and roots carried
+  along a coefficient sweep (`carry_roots`) against cold ones (time, agreement);
 - the paper's four Fig. 5 critical speeds together, after the parameters are loaded (< 50 ms);
 - the modal solver against the finite-element one at matched accuracy (0.1 % on U_cr);
 - sweep throughput with 1 and 2 workers (target >= 1.7x on 2 cores);
@@ -101,6 +105,77 @@ def bench_modal_vs_fe(quick):
         "fe_matched_elements": matched and matched["elements"],
         "fe_over_modal": (matched["time_s"] / t_modal) if matched else None,
     }
+
+
+def _search_points(n_modes, quick):
+    """(params, case) of the comparison: the paper's cases over yaws and coefficients, exact
+    modes; with 0.5 % inherent damping from N = 20 (without it a mode with a node near the
+    damper gallops from zero wind, README)."""
+    cases = ("1.i", "full") if quick else ("1.i", "1.ii", "1.i.r", "1.ii.r", "full")
+    spread = [(90, "optimal"), (60, "2e5")] if quick else [(y, c) for y in (90, 60, 120, 30) for c in
+                                                            ("optimal", "2e5", "6e5")]
+    zs = 0.005 if n_modes >= 20 else 0.0
+    out = []
+    for yaw, c in spread:
+        p = gallopkit.load_params(PAPER, ["analysis.modal_method=exact", f"analysis.n_modes={n_modes}",
+                                          f"cable.structural_damping_ratio={zs}", f"wind.yaw={yaw}",
+                                          f"dampers.0.coefficient={c}"])
+        out += [(p, case) for case in cases]
+    return out
+
+
+def bench_search(quick):
+    """The bordered Hopf Newton (docs/theory.md (H1)-(H5)) against the march and Brent's
+    method on the same points (systems assembled once), the critical speed against three bare
+    eigenvalue solves, and roots carried along a coefficient sweep (gallopkit.modes.carry_roots)."""
+    from gallopkit.modes import band_wavenumbers, carry_roots
+
+    rep = 1 if quick else 3
+    out = {}
+    for N in (10, 40):
+        pts = [(p, case, assemble(p, case)) for p, case in _search_points(N, quick)]
+        t = {}
+        res = {}
+        for kind in ("hopf", "march"):
+            t[kind], res[kind] = best(lambda: [critical_wind_speed(p, c, system=s, search=kind) for p, c, s in pts],
+                                      rep)
+        labels = all((a.system_mode, a.structural_mode, a.plane) == (b.system_mode, b.structural_mode, b.plane)
+                     for a, b in zip(res["hopf"], res["march"]))
+        rel = max((abs(a.speed - b.speed) / b.speed for a, b in zip(res["hopf"], res["march"]) if b.speed), default=0.0)
+        same = all((a.speed is None) == (b.speed is None) for a, b in zip(res["hopf"], res["march"]))
+        out[f"N{N}"] = {
+            "points": len(pts), "size": pts[0][2].size,
+            "hopf_ms_per_point": 1e3 * t["hopf"] / len(pts), "march_ms_per_point": 1e3 * t["march"] / len(pts),
+            "march_over_hopf": t["march"] / t["hopf"],
+            "eigen_solves_per_point_hopf": float(np.mean([r.evaluations for r in res["hopf"]])),
+            "eigen_solves_per_point_march": float(np.mean([r.evaluations for r in res["march"]])),
+            "newton_solves_per_point": float(np.mean([r.newton_solves for r in res["hopf"]])),
+            "labels_identical": bool(labels), "speeds_agree": bool(same and rel <= 1e-9),
+            "max_relative_difference": rel,
+        }
+    # one critical speed (case full, N = 10, given its system) against 3 bare eigvals of its size
+    p = gallopkit.load_params(PAPER, ["analysis.modal_method=exact"])
+    sysm = assemble(p, "full")
+    t_cr, r = best(lambda: critical_wind_speed(p, "full", system=sysm), 5 if quick else 30)
+    S = sysm.matrix(r.speed)
+    t_eig, _ = best(lambda: np.linalg.eigvals(S), 20 if quick else 200)
+    out["critical_vs_3_eigvals"] = {"critical_s": t_cr, "eigen_solves": r.evaluations,
+                                    "three_eigvals_s": 3 * t_eig, "ratio": t_cr / (3 * t_eig)}
+    # roots along a coefficient sweep through eta = 2, cold and carried
+    etas = np.linspace(0.2, 6.0, 20 if quick else 200)
+    t_cold, cold = best(lambda: [band_wavenumbers(0.08, e, 10) for e in etas], rep)
+
+    def warm():
+        with carry_roots() as carry:
+            return [band_wavenumbers(0.08, e, 10) for e in etas], carry
+
+    t_warm, (hot, carry) = best(warm, rep)
+    agree = max(float(np.abs(a[0] - b[0]).max() / np.abs(a[0]).max()) if a[0].shape == b[0].shape else np.inf
+                for a, b in zip(cold, hot))
+    out["roots_warm_vs_cold"] = {"points": etas.size, "cold_s": t_cold, "warm_s": t_warm,
+                                 "cold_over_warm": t_cold / t_warm, "warm_starts": carry.warm,
+                                 "cold_starts": carry.cold, "max_relative_difference": agree}
+    return out
 
 
 class PeakRSS:
@@ -266,7 +341,7 @@ def main(argv=None):
     ap.add_argument("--json", action="store_true", help="print one JSON object only")
     args = ap.parse_args(argv)
     res = {"gallopkit_version": gallopkit.__version__, "quick": args.quick}
-    steps = [("critical_vs_solves", bench_critical_vs_solves), ("fig5", bench_fig5),
+    steps = [("critical_vs_solves", bench_critical_vs_solves), ("search", bench_search), ("fig5", bench_fig5),
              ("modal_vs_fe", bench_modal_vs_fe), ("devices", bench_devices), ("fe_modes", bench_fe_modes),
              ("sweeps", bench_sweeps)]
     for name, fn in steps:

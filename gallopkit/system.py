@@ -184,12 +184,15 @@ class GallopingSystem:
             h = 1e-6 * max(U, 1.0)
             lo = max(U - h, self.search_from)
             return self._nonlinear(U), (self._nonlinear(U + h) - self._nonlinear(lo)) / (U + h - lo)
-        S = self.matrix(U)
         if self.B is None:
-            return S, self.A
+            return self.matrix(U), self.A
+        n = self.size
         Mx = U * self.B
-        Mx[np.diag_indices(self.size)] += 1.0
-        return S, -np.linalg.solve(Mx, self.B @ S)
+        Mx[np.diag_indices(n)] += 1.0
+        J0 = self.J if self.J is not None else np.diag(self.Lambda).astype(complex)
+        X = np.linalg.solve(Mx, np.hstack([J0 + U * self.A, self.B]))  # one factorisation: S, (I + UB)^-1 B
+        S = X[:, :n]
+        return S, -X[:, n:] @ S
 
     def eigvals(self, wind_speed) -> np.ndarray:
         """System eigenvalues [1/s] at U_e (batched over an array of speeds)."""

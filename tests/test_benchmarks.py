@@ -15,6 +15,14 @@ def test_benchmark_quick_json():
     for method in ("asymptotic", "exact"):
         c = res["critical_vs_solves"][method]
         assert c["eigenvalue_solves"] > 0 and math.isfinite(c["ratio_with_assembly"])
+    se = res["search"]
+    for n in ("N10", "N40"):
+        assert se[n]["labels_identical"] and se[n]["speeds_agree"] and se[n]["points"] > 0
+        assert se[n]["eigen_solves_per_point_hopf"] <= 4 < se[n]["eigen_solves_per_point_march"]
+        assert math.isfinite(se[n]["march_over_hopf"])
+    assert se["critical_vs_3_eigvals"]["eigen_solves"] <= 4 and math.isfinite(se["critical_vs_3_eigvals"]["ratio"])
+    rw = se["roots_warm_vs_cold"]
+    assert rw["max_relative_difference"] <= 1e-12 and rw["warm_starts"] > 0
     assert set(res["fig5"]["speeds"]) == {"1.i", "1.ii", "1.i.r", "1.ii.r"}
     assert res["modal_vs_fe"]["fe_matched_elements"] is not None
     fm = res["fe_modes"]
