@@ -443,7 +443,8 @@ def _warm_roots(prev, a, eta, escape):
     m = prev.size
     if m < 2 or (np.abs(np.diff(prev)) < PAIR_GAP).any():
         return None  # a close pair is refined as one by the continuation: leave it to it
-    theta, conv, _ = _newton(prev, a, np.full(m, float(eta)), "eta", max_iter=12)
+    with np.errstate(all="ignore"):  # a wild guess may overflow: not finite, not converged
+        theta, conv, _ = _newton(prev, a, np.full(m, float(eta)), "eta", max_iter=12)
     if not conv.all() or not np.isfinite(theta).all():
         return None
     gap = np.abs(prev[:, None] - prev[None, :])

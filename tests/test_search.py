@@ -82,6 +82,22 @@ def test_speed_zero_and_stable_in_range_as_the_march(paper):
     assert new.speed is None and new.evaluations == 4  # four steps of stop/4, none at U = 0
 
 
+def test_the_accepted_point_passed_the_hump_test_on_its_interval(monkeypatch):
+    """(H4): the Hermite test runs on [lo, U_c] of the accepted onset (a spy on it)."""
+    import gallopkit.onset as go
+
+    calls = []
+    true = go.hermite_hump
+
+    def spy(u0, r0, s0, u1, r1, s1):
+        calls.append((u0, u1))
+        return true(u0, r0, s0, u1, r1, s1)
+
+    monkeypatch.setattr(go, "hermite_hump", spy)
+    r = critical_wind_speed(gallopkit.load_params(PAPER, EXACT), "full")
+    assert r.newton_solves > 0 and any(u1 == r.speed and u0 < u1 for u0, u1 in calls)
+
+
 def test_newton_failing_falls_back_to_brent(monkeypatch):
     p = gallopkit.load_params(PAPER, EXACT)
     ref = critical_wind_speed(p, "full", search="march")
@@ -176,6 +192,19 @@ def test_a_guess_that_collapses_onto_one_root_falls_back(monkeypatch):
         warm = band_wavenumbers(0.08, 0.5, 10)
     assert carry.warm == 0 and carry.cold == 2
     assert np.array_equal(cold[0], warm[0])
+
+
+def test_a_guess_past_the_midpoints_falls_back():
+    """Guesses 60 % of the way to the next root (a carried state gone wrong): refused, the
+    continuation answers."""
+    cold = band_wavenumbers(0.08, 0.5, 10)
+    with carry_roots() as carry:
+        band_wavenumbers(0.08, 0.5 + 1e-3, 10)
+        for key, prev in carry.last.items():
+            step = np.append(np.diff(prev), np.pi)
+            prev += 0.6 * step
+        warm = band_wavenumbers(0.08, 0.5, 10)
+    assert carry.warm == 0 and np.array_equal(cold[0], warm[0])
 
 
 def test_identical_inputs_return_the_stored_result_bit_for_bit():
