@@ -46,7 +46,9 @@ def _point(data: dict, keys: tuple, values: tuple, case: str):
 
 
 def sweep_point(params: Params, values: Mapping, case: str):
-    """The critical speed at one point, exactly as a sweep computes it (for checks)."""
+    """The critical speed at one point, as a sweep computes it (for checks); with exact modes a
+    sweep carries its roots from point to point within a chunk (:func:`gallopkit.modes.carry_roots`),
+    which can move the last bits."""
     return _point(params.model_dump(mode="json"), tuple(values), tuple(values.values()), case)
 
 

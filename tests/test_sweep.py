@@ -258,3 +258,16 @@ def test_a_sweep_that_fails_before_its_first_slab_leaves_no_folder(tmp_path):
     with pytest.raises(ValueError, match="notaurl"):
         sweep(p, {"dampers.0.position": [0.05, 0.06]}, scheduler="notaurl", output=tmp_path / "o.nc", progress=False)
     assert sorted(x.name for x in tmp_path.iterdir()) == []
+
+
+def test_the_file_does_not_depend_on_the_number_of_workers(cluster, inproc, tmp_path):
+    """Exact modes carry their roots point to point within a chunk (modes.carry_roots): the
+    default chunk and slab layout is a function of the grid alone, so one worker and two
+    write the same bytes."""
+    p = gallopkit.load_params(PAPER, ["analysis.modal_method=exact", "analysis.n_modes=4"])
+    grid = {"dampers.0.coefficient": np.linspace(3e4, 4e5, 16)}
+    files = []
+    for name, c in (("one", inproc), ("two", cluster)):
+        files.append(tmp_path / f"{name}.nc")
+        sweep(p, grid, case="1.ii", scheduler=c.scheduler_address, output=files[-1], progress=False).close()
+    assert files[0].read_bytes() == files[1].read_bytes()
