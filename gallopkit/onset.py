@@ -18,7 +18,10 @@ rate :math:`\max_k \mathrm{Re}\,\lambda_k(U)` of the eigenvalues crosses zero (d
    above zero and fall back between two samples): the cubic Hermite through values and
    slopes at both ends, or, without slopes, the quadratic through the last three samples
    (:func:`hermite_hump`, :func:`quadratic_hump`);
-4. refines the bracket of the first sign change by Brent's method to ``rtol``.
+4. refines the bracket of the first sign change by Brent's method to ``rtol``, unless the
+   solver's ``own_refine(lower, upper)`` answers for it (the bordered Hopf Newton of the
+   modal system, docs/theory.md (H1)-(H5)), which is also asked ahead of each stable
+   sample; Brent's method and the march are its fallbacks.
 
 With ``near`` = (lo, hi), Brent's method starts from that bracket directly when the growth
 rate changes sign across it (a mesh study's finer mesh, after the coarser one showed the
@@ -32,7 +35,7 @@ from typing import Any, Callable, Sequence
 import numpy as np
 from scipy.optimize import brentq
 
-__all__ = ["Sample", "Onset", "search", "predict_crossing", "hermite_hump", "quadratic_hump"]
+__all__ = ["Sample", "Onset", "search", "predict_crossing", "hermite_hump", "hermite_crossing", "quadratic_hump"]
 
 _GRID = np.linspace(0.0, 1.0, 17)  # points at which an interpolant is tested for a hump
 
@@ -109,6 +112,24 @@ def hermite_hump(u0: float, r0, s0, u1: float, r1, s1) -> bool:
     return bool(p.max() > 0.0)
 
 
+def hermite_crossing(u0: float, r0, s0, u1: float, r1, s1, points: int = 65) -> np.ndarray:
+    """Where the cubic Hermite interpolant (values r, slopes s at u0 and u1) of each branch
+    first rises through zero on (u0, u1] [m/s], linear between `points` samples; NaN for a
+    branch that does not."""
+    t = np.linspace(0.0, 1.0, points)[:, None]
+    h = u1 - u0
+    r0, s0, r1, s1 = (np.atleast_1d(np.asarray(x, float)) for x in (r0, s0, r1, s1))
+    p = ((2 * t**3 - 3 * t**2 + 1) * r0 + (t**3 - 2 * t**2 + t) * h * s0
+         + (-2 * t**3 + 3 * t**2) * r1 + (t**3 - t**2) * h * s1)
+    up = (p[:-1] <= 0.0) & (p[1:] > 0.0)
+    out = np.full(r0.size, np.nan)
+    for k in np.flatnonzero(up.any(axis=0)):
+        i = int(np.argmax(up[:, k]))
+        f = p[i, k] / (p[i, k] - p[i + 1, k])
+        out[k] = u0 + h * float(t[i, 0] + f * (t[i + 1, 0] - t[i, 0]))
+    return out
+
+
 def quadratic_hump(U0: float, r0, U1: float, r1, U2: float, r2) -> bool:
     """True if the quadratic through the growth rates (U0, r0), (U1, r1), (U2, r2) of any
     branch exceeds 0 between U1 and U2."""
@@ -155,7 +176,8 @@ def _carry(cur: Sample, new: Sample, match) -> None:
 def search(evaluate: Callable[[float], Sample], match: Callable[[Sample, Sample], tuple], stop: float, *,
            rtol: float, min_step: float, max_step: float, hump_floor: float,
            starts: Sequence[float] = (0.0,), near: tuple[float, float] | None = None,
-           growth: Callable[[float], float] | None = None) -> Onset:
+           growth: Callable[[float], float] | None = None,
+           own_refine: Callable[[Sample, Sample], float | None] | None = None) -> Onset:
     """Critical speed of the solver `evaluate` (module docstring).
 
     Parameters
@@ -181,6 +203,12 @@ def search(evaluate: Callable[[float], Sample], match: Callable[[Sample, Sample]
     growth : callable, optional
         ``growth(U) -> float``, the largest growth rate, for Brent's method (default
         ``evaluate(U).max_growth``); a solver may pass a cheaper one.
+    own_refine : callable, optional
+        ``own_refine(lower, upper) -> float or None``: the solver's own refinement of the first
+        bracket (the samples either side of the sign change), None handing it to Brent's
+        method; it is also asked, with ``upper`` None, for an onset within the next step
+        ahead of each stable sample ``lower`` (None: the march steps on). Its answer's
+        Onset has ``lower`` and ``upper`` both that sample.
 
     Returns
     -------
@@ -205,6 +233,10 @@ def search(evaluate: Callable[[float], Sample], match: Callable[[Sample, Sample]
         if cur.max_growth > 0.0:
             return Onset(0.0, prev, cur)
     while True:
+        if own_refine is not None:
+            u = own_refine(cur, None)
+            if u is not None:
+                return Onset(float(u), cur, cur)
         step = min(max(_step(prev, cur, match, max_step), min_step), max_step)
         U_new = min(cur.speed + step, stop)
         new = evaluate(U_new)
@@ -213,6 +245,10 @@ def search(evaluate: Callable[[float], Sample], match: Callable[[Sample, Sample]
             new = evaluate(U_new)
         _carry(cur, new, match)
         if new.max_growth > 0.0:
+            if own_refine is not None:
+                u = own_refine(cur, new)
+                if u is not None:
+                    return Onset(float(u), cur, new)
             lo = cur.speed
             if lo == 0.0:
                 # a branch undamped at U = 0 is exactly 0 there: start Brent just above it
