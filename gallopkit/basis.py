@@ -141,6 +141,7 @@ class ModalBasis:
     eigenvalue: np.ndarray = field(init=False)
     slices: list = field(init=False)
     g: np.ndarray | None = field(init=False, default=None)
+    _last: tuple | None = field(init=False, default=None, repr=False)  # (key, (psi, M)) of evaluate
 
     def __post_init__(self):
         plane, n, conj, lam, sl = [], [], [], [], []
@@ -202,8 +203,12 @@ class ModalBasis:
         r"""Retained shapes at z [m], shape (nz, 2, size), and with quadrature weights `w`
         [m] the Gram matrix of Eq. (D5) of the retained coordinates: block diagonal over the
         blocks (frames are bi-orthogonal to each other and to their conjugates). Each frame's
-        shapes are evaluated once."""
+        shapes are evaluated once, and a basis evaluated again on the same points (the same
+        structure under another wind direction) returns the same arrays, read-only."""
         z = np.atleast_1d(np.asarray(z, float))
+        key = (z.tobytes(), None if w is None else np.asarray(w, float).tobytes())
+        if self._last is not None and self._last[0] == key:
+            return self._last[1]
         psi = np.empty((z.size, 2, self.size), complex)
         M = None if w is None else np.zeros((self.size, self.size), complex)
         own, grams = {}, {}
@@ -217,6 +222,10 @@ class ModalBasis:
             if w is not None:
                 Mb = grams[id(f)][np.ix_(mask, mask)]
                 M[sl, sl] = np.conj(Mb) if c else Mb
+        for a in (psi, M):
+            if a is not None:
+                a.flags.writeable = False
+        self._last = (key, (psi, M))
         return psi, M
 
     def state(self) -> np.ndarray | None:

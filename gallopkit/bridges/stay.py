@@ -109,14 +109,33 @@ def _at_yaw(p: Params, yaw: float) -> Params:
     return p.model_copy(update={"wind": p.wind.model_copy(update={"yaw": float(yaw)})})
 
 
-def _critical(p: Params, case: str):
-    """The CriticalSpeed of `case` (None: unstable at the start of a Reynolds table)."""
-    from ..system import UnstableAtStart, critical_wind_speed
+#: Cases whose coordinates do not depend on the wind's direction (1.ii, 1.ii.r and 2.iii keep
+#: the plane nearer to across-wind, which turns with the yaw).
+_YAW_FREE_CASES = ("full", "1.i", "1.i.r", "2.i", "2.ii")
+
+
+def _critical(p: Params, case: str, basis=None):
+    """The CriticalSpeed of `case` (None: unstable at the start of a Reynolds table); with
+    `basis`, the modal basis of the stay's structure built once for every yaw (the same
+    numbers as building it again: :func:`gallopkit.system.assemble` reads nothing else)."""
+    from ..system import UnstableAtStart, assemble, critical_wind_speed
 
     try:
-        return critical_wind_speed(p, case)
+        if basis is None:
+            return critical_wind_speed(p, case)
+        return critical_wind_speed(p, case, system=assemble(p, case, basis=basis))
     except UnstableAtStart:
         return None
+
+
+def _bases(p: Params, cases) -> dict:
+    """The modal basis of each yaw-free case of the stay `p` (exact and asymptotic modes; FE
+    modes keep their own path, with the mesh's error estimate)."""
+    from ..structure import case_basis
+
+    if p.analysis.modal_method == "fe":
+        return {}
+    return {c: case_basis(p, c) for c in cases if c in _YAW_FREE_CASES}
 
 
 def _damping(p: Params, n_modes: int) -> np.ndarray:
@@ -177,10 +196,11 @@ class _Stay:
         `stop_below`, return as soon as one lies below it (the rest NaN)."""
         out = np.full((len(self.cases), self.yaws.size), np.nan)
         idx = range(self.yaws.size) if order is None else order
+        bases = _bases(p, self.cases)
         for j in idx:
             pj = _at_yaw(p, self.yaws[j])
             for c, case in enumerate(self.cases):
-                r = _critical(pj, case)
+                r = _critical(pj, case, bases.get(case))
                 out[c, j] = -math.inf if r is None else (math.nan if r.speed is None else r.speed)
                 if stop_below is not None and out[c, j] < stop_below:
                     return out
@@ -207,10 +227,11 @@ def _solve(bridge: Bridge, i: int) -> dict:
     design = bridge.design
     p = bridge.stay_params(i)
     # --- the stay as installed: every case and yaw ---------------------------------------
+    bases = _bases(p, st.cases)
     for j, b in enumerate(st.yaws):
         pj = _at_yaw(p, b)
         for c, case in enumerate(st.cases):
-            r = _critical(pj, case)
+            r = _critical(pj, case, bases.get(case))
             if r is None:
                 out["unstable_at_start"][c, j] = 1
             elif r.speed is not None:
