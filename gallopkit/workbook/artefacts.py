@@ -59,6 +59,15 @@ def _quiet_font_subsetting():
         log.setLevel(level)
 
 
+def _bridge_yaml(bridge) -> str:
+    """A bridge's inputs as YAML, its stays (those computed, e.g. a quick run's few) as a
+    commented cable table at the end."""
+    from ..bridges.spec import cable_table_csv
+
+    table = cable_table_csv(bridge.stays, bridge.cables_source)
+    return bridge.to_yaml() + "# stays (cable table):\n" + "".join(f"# {line}\n" for line in table.splitlines())
+
+
 def _clean(value):
     """JSON-safe values: numpy scalars to Python, NaN to None."""
     if isinstance(value, dict):
@@ -81,21 +90,24 @@ class Artefacts:
         Folder of the study's artefacts (created if missing).
     study : str
         The study (notebook) name, e.g. ``'fig5_complex_modes'``.
-    params : Params
-        The parameters the artefacts are computed from (recorded in each).
+    params : Params or gallopkit.bridges.Bridge
+        The parameters the artefacts are computed from (recorded in each as YAML; a bridge
+        as its :meth:`~gallopkit.bridges.Bridge.to_yaml`).
     title : str
         One-line description of the study (figure titles in the metadata, the index).
     """
 
-    def __init__(self, output_dir, study: str, params: Params, title: str):
-        if not isinstance(params, Params):
-            raise TypeError(f"params must be gallopkit.Params, got {type(params).__name__}")
+    def __init__(self, output_dir, study: str, params, title: str):
+        from ..bridges import Bridge
+
+        if not isinstance(params, (Params, Bridge)):
+            raise TypeError(f"params must be gallopkit.Params or gallopkit.bridges.Bridge, got {type(params).__name__}")
         self.output_dir = Path(output_dir)
         self.output_dir.mkdir(parents=True, exist_ok=True)
         self.study = study
         self.params = params
         self.title = title
-        self.params_yaml = params_to_yaml(params)
+        self.params_yaml = params_to_yaml(params) if isinstance(params, Params) else _bridge_yaml(params)
         self.files: list[str] = []
 
     # --- provenance ------------------------------------------------------------------

@@ -10,7 +10,7 @@ from __future__ import annotations
 from importlib import resources
 from pathlib import Path
 
-__all__ = ["NOTEBOOKS_DIR", "PARAMS_DIR", "PAPER_PARAMS"]
+__all__ = ["NOTEBOOKS_DIR", "PARAMS_DIR", "PAPER_PARAMS", "EXAMPLE_BRIDGE"]
 
 
 def _folder(name: str) -> Path:
@@ -28,3 +28,5 @@ NOTEBOOKS_DIR = _folder("notebooks")
 PARAMS_DIR = _folder("params")
 #: The default study of ``gallopkit run``: the paper's application.
 PAPER_PARAMS = PARAMS_DIR / "paper.yaml"
+#: The example bridge of the ``bridge`` notebook (``params/bridges/example_fan.yaml``, 80 stays).
+EXAMPLE_BRIDGE = PARAMS_DIR / "bridges" / "example_fan.yaml"
