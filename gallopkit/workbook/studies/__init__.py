@@ -31,6 +31,9 @@ paper's Figs. 2-5 and what lies beyond them):
   critical speed against the yaw and the inherent damping, where the instability sits in Re,
   and the design criteria (Scruton/PTI, Den Hartog (32), EN 1991-1-4 Annex E, the unverified
   Irwin-type line) against gallopkit for the dry and the iced cable;
+- :mod:`.bridge`: a whole cable-stayed bridge (:mod:`gallopkit.bridges`, docs/theory.md (G1)-(G4),
+  (S1)-(S3)): the critical speed of every stay over the yaw, the stays that fail the Scruton
+  limit, the damper sizing table and the criterion that governs each stay;
 - :mod:`.common`: what they share (wind speeds of a quick run, search limit, the damper moved,
   the ``reference:`` block of a study, :func:`~.common.reference_of`).
 
