@@ -34,6 +34,9 @@ __all__ = [
     "real_cables_figure",
     "wind_direction_figure",
     "dry_galloping_figure",
+    "BRIDGE_CRITERIA",
+    "bridge_figure",
+    "bridge_sizing_figure",
     "png_bytes",
 ]
 
@@ -780,4 +783,165 @@ def dry_galloping_figure(speeds, damping, reynolds):
         ad.set_ylabel("Re_N")
         ad.set_title(f"(d) along the cable at onset, {r['analysis']}, yaw {r['yaw_deg']:g} deg")
         ad.legend(fontsize=6.5, loc="lower right")
+    return fig
+
+
+#: Colours of the governing criterion of a stay's sizing (:func:`bridge_figure`).
+BRIDGE_CRITERIA = {"galloping": _BLUE, "scruton": _ORANGE, "both": "#7b3294", "none": _GREEN,
+                   "no damper can": "black", "failed": "white"}
+#: Colours of a stay as installed: meets the design, fails galloping, Scruton, or both.
+_INSTALLED = {"meets": _GREEN, "galloping": _BLUE, "scruton": _ORANGE, "both": "#7b3294", "failed": "white"}
+
+
+def _bridge_categories(ds, order):
+    """Per stay (in `order`): its state as installed and what governs its sizing (keys of
+    :data:`_INSTALLED` and :data:`BRIDGE_CRITERIA`)."""
+    ok = ds.status.values == 0
+    gal, scr = ds.meets_galloping.values == 0, ds.meets_scruton.values == 0
+    installed = np.where(~ok, "failed", np.where(gal & scr, "both", np.where(gal, "galloping",
+                                                                              np.where(scr, "scruton", "meets"))))
+    gov = np.where(~ok, "failed", np.where(np.isfinite(ds.required_coefficient.values),
+                                           ds.governing_criterion.values.astype(str), "no damper can"))
+    return installed[order], gov[order]
+
+
+def bridge_figure(ds):
+    """A whole bridge (:func:`gallopkit.workbook.bridge_study`), the stays from the shortest to
+    the longest: (a) the critical speed over stay and yaw with the installed dampers, light grey
+    where the stay is stable up to the search limit, hatched where its computation failed, the
+    design speed as a black contour and a mark on the colour bar; (b) each stay as installed
+    (meets the design, or which criterion it fails) and the criterion that governs its sized
+    damper (or that no damper at the allowed position can meet the design); (c) the required
+    coefficient against the stay length."""
+    import matplotlib as mpl
+    from matplotlib.colors import ListedColormap
+    from matplotlib.patches import Patch
+
+    from .studies.bridge import stays_by_length
+
+    order = stays_by_length(ds)
+    ids = ds.cable.values.astype(str)[order]
+    yaw = ds.yaw.values
+    lim, ud = float(ds.attrs["search_limit_m_s"]), float(ds.attrs["design_wind_speed_m_s"])
+    u = ds.critical_wind_speed.values[order].T  # (yaw, stay)
+    n = ids.size
+    with style():
+        fig = _figure(13.0, 7.6)
+        gs = fig.add_gridspec(3, 2, height_ratios=[3.2, 0.55, 2.4], width_ratios=[1.0, 0.02])
+        ah = fig.add_subplot(gs[0, 0])
+        acb = fig.add_subplot(gs[0, 1])
+        ast = fig.add_subplot(gs[1, 0], sharex=ah)
+        ar = fig.add_subplot(gs[2, 0])
+        cmap = mpl.colormaps["viridis"].with_extremes(bad="#d9d9d9")
+        x = np.arange(n + 1) - 0.5
+        dy = np.diff(yaw).min() if yaw.size > 1 else 10.0
+        ye = np.concatenate([[yaw[0] - dy / 2], (yaw[1:] + yaw[:-1]) / 2, [yaw[-1] + dy / 2]])
+        mesh = ah.pcolormesh(x, ye, np.ma.masked_invalid(u), cmap=cmap, vmin=0.0, vmax=lim, shading="flat")
+        failed = ds.status.values[order] != 0
+        for k in np.flatnonzero(failed):
+            ah.add_patch(mpl.patches.Rectangle((k - 0.5, ye[0]), 1.0, ye[-1] - ye[0], fill=False, hatch="xx",
+                                               edgecolor=_RED, lw=0.0))
+        if yaw.size > 1 and np.isfinite(u).any():
+            ah.contour(np.arange(n), yaw, np.where(np.isfinite(u), u, lim), levels=[ud], colors="black",
+                       linewidths=1.0)
+        cb = fig.colorbar(mesh, cax=acb)
+        cb.set_label("critical $U(z_e)$ [m/s]")
+        cb.ax.axhline(ud, color="black", lw=1.5)
+        ah.set_ylabel("yaw β from the stay's vertical plane [deg]")
+        ah.set_yticks(yaw if yaw.size <= 10 else yaw[::max(1, yaw.size // 7)])
+        ah.grid(False)
+        ah.set_title(f"(a) critical $U(z_e)$ with the installed dampers; black line: the design speed {ud:g} m/s; "
+                     f"grey: stable up to {lim:g} m/s" + ("; hatched: computation failed" if failed.any() else ""))
+        installed, gov = _bridge_categories(ds, order)
+        keys_i, keys_g = list(_INSTALLED), list(BRIDGE_CRITERIA)
+        cells = np.array([[keys_i.index(v) for v in installed],
+                          [len(keys_i) + keys_g.index(v) for v in gov]])
+        ast.imshow(cells, aspect="auto", interpolation="nearest", extent=(-0.5, n - 0.5, 1.5, -0.5),
+                   cmap=ListedColormap(list(_INSTALLED.values()) + list(BRIDGE_CRITERIA.values())),
+                   vmin=-0.5, vmax=len(keys_i) + len(keys_g) - 0.5)
+        ast.set_yticks([0, 1], ["(b) as installed", "sizing governed by"])
+        ast.set_xticks(np.arange(n), ids, rotation=90, fontsize=5.5 if n > 40 else 7)
+        ast.tick_params(axis="x", length=0)
+        ast.set_xlabel("stay, from the shortest to the longest")
+        ast.grid(False)
+        ast.set_xlim(-0.5, n - 0.5)
+        plt_keys = [k for k in keys_i if k in set(installed)]
+        handles = [Patch(facecolor=_INSTALLED[k], edgecolor=_GREY, label=("meets the design" if k == "meets" else
+                   "computation failed" if k == "failed" else f"fails {k if k != 'both' else 'both'}"))
+                   for k in plt_keys]
+        handles += [Patch(facecolor=BRIDGE_CRITERIA[k], edgecolor=_GREY,
+                          label=f"governs: {k}" if k in ("galloping", "scruton", "both") else
+                          "met at the grid's smallest c" if k == "none" else k)
+                    for k in keys_g if k in set(gov) and k != "failed"]
+        ah.tick_params(axis="x", labelbottom=False)
+        length = ds.length.values[order]
+        req = ds.required_coefficient.values[order] / 1e3
+        top = np.nanmax(req) * 2.0 if np.isfinite(req).any() else 1.0
+        for k in keys_g:
+            sel = gov == k
+            if not sel.any() or k == "failed":
+                continue
+            if k == "no damper can":
+                ar.plot(length[sel], np.full(sel.sum(), top), ls="none", marker="x", color="black",
+                        label=f"no damper can (plotted at {top:.3g})")
+            else:
+                ar.plot(length[sel], req[sel], ls="none", marker="o", ms=4, color=BRIDGE_CRITERIA[k],
+                        label=f"governs: {k}" if k != "none" else "met at the grid's smallest c")
+        ar.set_yscale("log")
+        ar.set_xlabel("stay length L [m]")
+        ar.set_ylabel("required damper coefficient [kN s/m]")
+        ar.set_title("(c) the smallest damper coefficient at the allowed position that meets the design")
+        ar.add_artist(ar.legend(loc="upper left", fontsize=7))
+        ar.legend(handles=handles, loc="lower right", ncol=2, fontsize=7, title="(b) the strips", title_fontsize=7)
+    return fig
+
+
+def bridge_sizing_figure(ds, stays=None):
+    """The sizing curves of a few stays (default: the shortest, the longest and two between):
+    (a) the lowest critical speed over the yaws against the damper coefficient over c_opt,1 at
+    the allowed position, the design speed dashed (a curve ends at the top where the stay is
+    stable up to the search limit); (b) the least Scruton number of the checked modes, the
+    limit dashed; the required coefficient of each stay dotted."""
+    from .studies.bridge import stays_by_length
+
+    ids = ds.cable.values.astype(str)
+    if stays is None:
+        order = stays_by_length(ds)
+        pick = order[np.unique(np.linspace(0, order.size - 1, min(4, order.size)).round().astype(int))]
+    else:
+        unknown = [s for s in stays if s not in set(ids)]
+        if unknown or not len(stays):
+            raise ValueError(f"stays = {list(stays)!r}: allowed are ids of the dataset's cables, at least one")
+        pick = [int(np.flatnonzero(ids == s)[0]) for s in stays]
+    lim, ud = float(ds.attrs["search_limit_m_s"]), float(ds.attrs["design_wind_speed_m_s"])
+    scmin = float(ds.attrs["scruton_min"])
+    f = ds.coefficient.values
+    colors = [_BLUE, _ORANGE, _GREEN, _RED, _GREY, "#7b3294"]
+    with style():
+        fig = _figure(11.0, 4.2)
+        au, asc = fig.subplots(1, 2)
+        for j, k in enumerate(pick):
+            c = colors[j % len(colors)]
+            # NaN at every yaw: stable up to the search limit, drawn there
+            lowest = np.min(np.where(np.isnan(ds.sizing_critical_speed.values[k]), np.inf,
+                                     ds.sizing_critical_speed.values[k]), axis=-1)
+            lab = f"{ids[k]} (L = {float(ds.length.values[k]):.0f} m)"
+            au.plot(f, np.where(np.isfinite(lowest), lowest, lim), marker=".", color=c, label=lab)
+            asc.plot(f, ds.sizing_min_scruton.values[k], marker=".", color=c, label=lab)
+            r = float(ds.required_coefficient.values[k] / ds.optimal_coefficient.values[k])
+            if math.isfinite(r):
+                for ax in (au, asc):
+                    ax.axvline(r, color=c, lw=0.8, ls=":")
+        au.axhline(ud, color="black", ls="--", lw=1.0, label=f"design {ud:g} m/s")
+        asc.axhline(scmin, color="black", ls="--", lw=1.0, label=f"limit Sc = {scmin:g}")
+        for ax in (au, asc):
+            ax.set_xscale("log")
+            ax.set_xlabel("damper coefficient at the allowed position, c / c$_{opt,1}$")
+        au.set_ylim(0.0, lim * 1.04)
+        au.set_ylabel(f"lowest critical $U(z_e)$ over the yaws [m/s] (top: stable to {lim:g})")
+        asc.set_ylabel("least Scruton number of the checked modes")
+        au.set_title("(a) galloping (S1); dotted: the required coefficient")
+        asc.set_title("(b) Scruton (S2)")
+        au.legend(fontsize=7)
+        asc.legend(fontsize=7)
     return fig
