@@ -19,7 +19,7 @@ studies on those; plotting on studies.eigenvalues; artefacts on plotting and pap
 explorer on plotting and studies; pipeline on artefacts, files and paper; notebook on artefacts
 and studies.common.
 """
-from .files import NOTEBOOKS_DIR, PAPER_PARAMS, PARAMS_DIR
+from .files import EXAMPLE_BRIDGE, NOTEBOOKS_DIR, PAPER_PARAMS, PARAMS_DIR
 from .paper import FIG4_CASES, FIG5_CASES, INFERRED_INPUTS, PAPER_CITATION, PAPER_FIG5
 from .studies.common import QUICK_WIND_STEP, wind_speeds, with_search_limit
 from .studies.fig2_mode_shapes import mode_shapes, mode_shapes_findings, mode_shapes_table
@@ -40,10 +40,13 @@ from .studies.wind_direction import (wind_direction_findings, wind_direction_spe
 from .studies.dry_galloping import (dry_galloping_criteria, dry_galloping_damping, dry_galloping_findings,
                                     dry_galloping_reynolds, dry_galloping_speeds, dry_galloping_table,
                                     dry_galloping_yaws)
+from .studies.bridge import (bridge_file, bridge_findings, bridge_numbers, bridge_scruton_failures,
+                             bridge_sizing_table, bridge_study, checked_min_scruton, checked_modes, stays_by_length,
+                             study_bridge)
 from .plotting import (FIG4_STYLES, FIG5_STYLES, STYLE, aero_coefficients_figure, design_map_figure,
                        exact_vs_asymptotic_figure, explorer_figure, fig2_mode_shapes, fig3_eigenvalues, hardware_figure,
                        max_growth_figure, mode_convergence_figure, png_bytes, real_cables_figure, style,
-                       wind_direction_figure, dry_galloping_figure)
+                       wind_direction_figure, dry_galloping_figure, bridge_figure, bridge_sizing_figure)
 from .artefacts import Artefacts, FigureFiles, read_table
 from .explorer import Explorer, explore
 from .pipeline import KERNEL, NOTEBOOKS, execute_notebook, run
@@ -52,7 +55,7 @@ from .studies.common import reference_of
 
 __all__ = [
     # package data and the paper
-    "NOTEBOOKS_DIR", "PARAMS_DIR", "PAPER_PARAMS",
+    "NOTEBOOKS_DIR", "PARAMS_DIR", "PAPER_PARAMS", "EXAMPLE_BRIDGE",
     "PAPER_CITATION", "PAPER_FIG5", "FIG4_CASES", "FIG5_CASES", "INFERRED_INPUTS",
     # a study's parameters, a notebook's setup and computed prose
     "QUICK_WIND_STEP", "wind_speeds", "with_search_limit", "reference_of",
@@ -72,13 +75,15 @@ __all__ = [
     "wind_direction_yaws", "wind_direction_speeds", "wind_direction_table", "wind_direction_findings",
     "dry_galloping_yaws", "dry_galloping_speeds", "dry_galloping_damping", "dry_galloping_reynolds",
     "dry_galloping_criteria", "dry_galloping_table", "dry_galloping_findings",
+    "bridge_file", "study_bridge", "bridge_study", "stays_by_length", "checked_modes", "checked_min_scruton",
+    "bridge_sizing_table", "bridge_scruton_failures", "bridge_findings", "bridge_numbers",
     "explore",
     # figures
     "STYLE", "style", "png_bytes", "FIG4_STYLES", "FIG5_STYLES",
     "fig2_mode_shapes", "fig3_eigenvalues", "max_growth_figure", "aero_coefficients_figure",
     "exact_vs_asymptotic_figure", "mode_convergence_figure", "design_map_figure", "explorer_figure",
     "hardware_figure", "real_cables_figure", "wind_direction_figure",
-    "dry_galloping_figure",
+    "dry_galloping_figure", "bridge_figure", "bridge_sizing_figure",
     # artefacts, explorer, pipeline
     "Artefacts", "FigureFiles", "read_table", "Explorer", "run", "execute_notebook", "NOTEBOOKS", "KERNEL",
 ]

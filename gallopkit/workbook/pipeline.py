@@ -56,6 +56,7 @@ NOTEBOOKS = {
     "real_cables": "Beyond the paper: real cables, bending stiffness and sag against the taut string",
     "wind_direction": "Beyond the paper: wind from any direction on the inclined cable",
     "dry_galloping": "Beyond the paper: dry galloping in the drag crisis, and the design criteria",
+    "bridge": "Beyond the paper: a whole cable-stayed bridge, every stay and yaw, and the damper each stay needs",
     "explorer": "Beyond the paper: interactive explorer (sliders), its first state",
 }
 _FAILED_DIR = Path(tempfile.gettempdir()) / "gallopkit-failed"
