@@ -379,6 +379,26 @@ def test_dry_galloping_outputs(executed, tmp_path):
     assert any("unverified" in c.source.lower() for c in nb.cells if c.cell_type == "markdown")
 
 
+def test_bridge_outputs(executed):
+    out = executed("bridge")
+    s = _summary(out)
+    ds = open_dataset(out / "bridge.nc")
+    assert s["params_name"] == "example-fan-bridge" and ds.attrs["study"] == "bridge"
+    assert ds.cable.size == 4 and ds.yaw.size == 3 and ds.coefficient.size == 4 and ds["mode"].size == 4
+    assert "# stays (cable table):" in ds.attrs["params"]  # the stays computed, recorded
+    n = s["numbers"]
+    assert n["meets_design_as_installed"] == int((ds.meets_design.values == 1).sum())
+    assert n["fails_scruton_as_installed"] == int((ds.meets_scruton.values == 0).sum())
+    assert n["sized"] == int(np.isfinite(ds.required_coefficient.values).sum())
+    t = read_table(out / "bridge_sizing.csv")
+    assert list(t.stay) == [str(c) for c in ds.cable.values]
+    np.testing.assert_allclose(t["required coefficient [kN s/m]"].values * 1e3, ds.required_coefficient.values,
+                               rtol=1e-9)  # the CSV keeps 10 digits
+    f = read_table(out / "bridge_scruton_failures.csv")
+    assert list(f.stay) == [str(c) for c in ds.cable.values[ds.meets_scruton.values == 0]]
+    assert {"bridge.png", "bridge_sizing.png"} <= set(s["files"])
+
+
 # ---------------------------------------------------------------------------------------
 # Another cable, without a reference: block: the notebooks say nothing of the paper
 PAPER_WORDS = ("paper", "70 m/s", "80 m/s", "unstable from", "detrimental", "beneficial")

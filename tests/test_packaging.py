@@ -146,6 +146,8 @@ def test_the_wheel_holds_the_notebooks_and_parameter_files(wheel):
         assert f"gallopkit/workbook/notebooks/{nb}" in names
     for yaml in _packaged(PARAMS_DIR, "*.yaml"):
         assert f"gallopkit/workbook/params/{yaml}" in names
+    for yaml in _packaged(PARAMS_DIR / "bridges", "*.yaml"):
+        assert f"gallopkit/workbook/params/bridges/{yaml}" in names
     assert "gallopkit/workbook/studies/fig5_complex_modes.py" in names
 
 

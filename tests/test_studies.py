@@ -465,3 +465,123 @@ def test_dry_galloping_guards(dry, paper):
         workbook.dry_galloping_speeds(paper, yaws=[90.0])
     with pytest.raises(ValueError, match="iced = str: allowed is Params"):
         workbook.dry_galloping_criteria(dry, "paper.yaml")
+
+
+# ---------------------------------------------------------------------------------------
+# A whole bridge (gallopkit.bridges; docs/theory.md (G1)-(G4), (S1)-(S3))
+@pytest.fixture(scope="module")
+def quick_bridge():
+    return workbook.study_bridge(quick=True)
+
+
+@pytest.fixture(scope="module")
+def bridge_ds(quick_bridge):
+    return workbook.bridge_study(quick_bridge, workers=0)
+
+
+def _by_hand_scruton_failures(ds, planes, n_checked, limit):
+    """The stays with a mode 1..n_checked of a damped plane below the limit, written out here."""
+    out = {}
+    for k, sid in enumerate(ds.cable.values):
+        bad = [f"{p}{n}" for p in planes for n in range(1, n_checked + 1)
+               if ds.scruton_number.sel(plane=p, mode=n).values[k] < limit]
+        if bad:
+            out[str(sid)] = bad
+    return out
+
+
+def test_bridge_quick_keeps_the_shortest_and_the_longest(quick_bridge):
+    from gallopkit.bridges import load_bridge
+
+    full = load_bridge(workbook.EXAMPLE_BRIDGE)
+    lengths = [s.cable["length"] for s in full.stays]
+    kept = [s.cable["length"] for s in quick_bridge.stays]
+    assert len(kept) == 4 and min(kept) == min(lengths) and max(kept) == max(lengths)
+    assert quick_bridge.yaws.tolist() == [0.0, 90.0, 180.0]
+    assert quick_bridge.design.coefficients.count == 4 and quick_bridge.study["analysis"]["n_modes"] == 4
+    assert quick_bridge.design.scruton_modes == full.design.scruton_modes == 4
+    assert workbook.bridge_file("bridges/example_fan.yaml") == workbook.EXAMPLE_BRIDGE  # the packaged params
+
+
+def test_bridge_sizing_table_rows_are_the_dataset(bridge_ds):
+    ds = bridge_ds
+    t = workbook.bridge_sizing_table(ds)
+    assert list(t.stay) == [str(s) for s in ds.cable.values]
+    np.testing.assert_array_equal(t["required coefficient [kN s/m]"].values * 1e3, ds.required_coefficient.values)
+    np.testing.assert_array_equal(t["c_opt,1 [kN s/m]"].values * 1e3, ds.optimal_coefficient.values)
+    np.testing.assert_array_equal(t["required / c_opt,1"].values,
+                                  ds.required_coefficient.values / ds.optimal_coefficient.values)
+    np.testing.assert_array_equal(t["lowest critical speed [m/s]"].values, ds.lowest_critical_speed.values)
+    assert list(t["governing criterion"]) == [str(g) for g in ds.governing_criterion.values]
+    assert list(t["meets design"]) == ["yes" if v == 1 else "no" for v in ds.meets_design.values]
+    assert (t.status == "ok").all() and (t["failure reason"] == "").all()
+    # the least Scruton number is over the checked modes only (here modes 1-4 of x and y: all of them)
+    np.testing.assert_array_equal(t["least Scruton number"].values, ds.scruton_number.min(("plane", "mode")).values)
+    none = t[t["required coefficient [kN s/m]"].isna()]
+    assert (none.note.str.startswith("no damper at d/L")).all()
+
+
+def test_bridge_scruton_failures_are_the_checked_modes_below_the_limit(bridge_ds, quick_bridge):
+    ds = bridge_ds
+    lim = quick_bridge.design.scruton_min
+    hand = _by_hand_scruton_failures(ds, ["x", "y"], quick_bridge.design.scruton_modes, lim)
+    f = workbook.bridge_scruton_failures(ds)
+    assert list(f.stay) == list(hand) == [str(s) for s in ds.cable.values[ds.meets_scruton.values == 0]]
+    assert list(f["failing count"]) == [len(v) for v in hand.values()]
+    # a stay that meets the limit, one failing in x only, and a failing mode that is not checked
+    ds2 = ds.copy(deep=True)
+    sc = ds2.scruton_number.values
+    sc[:] = 2 * lim
+    sc[1, 0, 2:4] = 0.5 * lim  # plane x, modes 3-4
+    sc[2, 1, 3] = 0.5 * lim  # plane y, mode 4
+    f2 = workbook.bridge_scruton_failures(ds2)
+    assert list(f2.stay) == [str(ds.cable.values[1]), str(ds.cable.values[2])]
+    assert list(f2["failing modes"]) == ["x3-4", "y4"] and list(f2["least Scruton number"]) == [0.5 * lim] * 2
+    ds2.attrs["bridge"] = ds.attrs["bridge"].replace("scruton_modes: 4", "scruton_modes: 3")
+    assert "scruton_modes: 3" in ds2.attrs["bridge"]
+    f3 = workbook.bridge_scruton_failures(ds2)
+    assert list(f3.stay) == [str(ds.cable.values[1])] and list(f3["failing modes"]) == ["x3"]
+    assert workbook.checked_modes(ds2).sum() == 6
+
+
+def test_bridge_findings_are_the_datasets_numbers(bridge_ds):
+    ds = bridge_ds
+    f = workbook.bridge_findings(ds)
+    n = workbook.bridge_numbers(ds)
+    meets = int((ds.meets_design.values == 1).sum())
+    assert n["meets_design_as_installed"] == meets and n["stays"] == ds.cable.size == 4
+    assert f[1].startswith(f"As installed, {meets} of 4 stays meet the design: "
+                           f"{int((ds.meets_galloping.values == 0).sum())} gallop below 45 m/s and "
+                           f"{int((ds.meets_scruton.values == 0).sum())} have a checked mode")
+    k = int(np.nanargmin(ds.lowest_critical_speed.values))
+    assert f"is {ds.lowest_critical_speed.values[k]:.2f} m/s, on stay {ds.cable.values[k]} " in f[2]
+    assert n["lowest_critical_speed"] == ds.lowest_critical_speed.values[k]
+    sized = np.isfinite(ds.required_coefficient.values)
+    assert n["sized"] == int(sized.sum()) and f[3].startswith(f"At the allowed position a damper meets the design on "
+                                                               f"{int(sized.sum())} of 4 stays")
+    assert n["no_damper_can"] == [str(s) for s in ds.cable.values[~sized]]
+    assert sum(n["governing_criterion"].values()) == int(sized.sum())
+    for sid in n["no_damper_can"]:
+        assert sid in f[-1] and f[-1].startswith("No damper at the allowed position")
+
+
+def test_bridge_findings_and_figures_with_a_failed_stay(bridge_ds):
+    ds = bridge_ds.copy(deep=True)
+    ds.status.values[0] = 1
+    ds.failure_reason.values[0] = "ValueError: boom"
+    for v in ("critical_wind_speed", "lowest_critical_speed", "required_coefficient", "sizing_critical_speed"):
+        ds[v].values[0] = np.nan
+    f = workbook.bridge_findings(ds)
+    assert f[-1] == f"The computation failed on 1 stay: {ds.cable.values[0]}: ValueError: boom."
+    assert workbook.bridge_sizing_table(ds)["failure reason"].iloc[0] == "ValueError: boom"
+    assert workbook.png_bytes(workbook.bridge_figure(ds))[:4] == b"\x89PNG"
+    assert len(workbook.bridge_sizing_figure(ds, stays=[str(ds.cable.values[1])]).axes) == 2
+
+
+def test_bridge_guards(bridge_ds, quick_bridge):
+    with pytest.raises(ParameterError, match=r"workers = -1: allowed is an integer >= 0"):
+        workbook.bridge_study(quick_bridge, workers=-1)
+    with pytest.raises(ValueError, match=r"stays = \['nope'\]: allowed are ids of the dataset's cables"):
+        workbook.bridge_sizing_figure(bridge_ds, stays=["nope"])
+    with pytest.raises(TypeError, match="params must be gallopkit.Params or gallopkit.bridges.Bridge, got str"):
+        workbook.Artefacts("unused", "bridge", "bridge.yaml", "title")
