@@ -256,16 +256,18 @@ def bridge_findings(ds: xr.Dataset) -> list[str]:
     none = np.flatnonzero(ok & ~np.isfinite(req))
     if none.size:
         notes = ds.sizing_note.values.astype(str)
+        # where no grid coefficient meets the design, governing_criterion names what fails at every one
+        why = {"galloping": "galloping (S1) fails at every coefficient of the grid",
+               "scruton": "the Scruton limit (S2) fails at every coefficient",
+               "both": "galloping and Scruton each fail at every coefficient, or never hold together",
+               "none": "the allowed position lies outside 0 < d/L < 0.5 on the stay"}
         groups: dict[str, list[str]] = {}
         for k in none:
-            why = notes[k].split(": ", 1)[-1]
-            key = ("galloping and Scruton" if "Scruton" in why and "critical speed" in why
-                   else "Scruton" if "Scruton" in why else "galloping" if "critical speed" in why else why)
-            groups.setdefault(key, []).append(ids[k])
+            groups.setdefault(why.get(gov[k], gov[k]), []).append(ids[k])
         out.append(f"No damper at the allowed position meets the design on {none.size} "
                    f"{'stay' if none.size == 1 else 'stays'}: " + "; ".join(
-            f"{_ids(v)} by {key}" for key, v in groups.items())
-            + f" (e.g. stay {ids[none[0]]}: {notes[none[0]]}).")
+                       f"{_ids(v)}: {key}" for key, v in groups.items())
+                   + f" (e.g. stay {ids[none[0]]}: {notes[none[0]]}).")
     failed = np.flatnonzero(~ok)
     if failed.size:
         out.append(f"The computation failed on {failed.size} {'stay' if failed.size == 1 else 'stays'}: " + "; ".join(
