@@ -807,7 +807,8 @@ def _bridge_categories(ds, order):
 
 def bridge_figure(ds):
     """A whole bridge (:func:`gallopkit.workbook.bridge_study`), the stays from the shortest to
-    the longest: (a) the critical speed over stay and yaw with the installed dampers, light grey
+    the longest: (a) the critical speed over stay and yaw with the installed dampers (red below
+    the design speed, blue above), light grey
     where the stay is stable up to the search limit, hatched where its computation failed, the
     design speed as a black contour and a mark on the colour bar; (b) each stay as installed
     (meets the design, or which criterion it fails) and the criterion that governs its sized
@@ -832,11 +833,14 @@ def bridge_figure(ds):
         acb = fig.add_subplot(gs[0, 1])
         ast = fig.add_subplot(gs[1, 0], sharex=ah)
         ar = fig.add_subplot(gs[2, 0])
-        cmap = mpl.colormaps["viridis"].with_extremes(bad="#d9d9d9")
+        # red below the design speed, blue above; grey: stable up to the search limit
+        cmap = mpl.colormaps["RdYlBu"].with_extremes(bad="#d9d9d9")
+        norm = mpl.colors.TwoSlopeNorm(vcenter=ud, vmin=0.0, vmax=lim) if 0.0 < ud < lim else None
         x = np.arange(n + 1) - 0.5
         dy = np.diff(yaw).min() if yaw.size > 1 else 10.0
         ye = np.concatenate([[yaw[0] - dy / 2], (yaw[1:] + yaw[:-1]) / 2, [yaw[-1] + dy / 2]])
-        mesh = ah.pcolormesh(x, ye, np.ma.masked_invalid(u), cmap=cmap, vmin=0.0, vmax=lim, shading="flat")
+        mesh = ah.pcolormesh(x, ye, np.ma.masked_invalid(u), cmap=cmap, norm=norm,
+                             **({} if norm else {"vmin": 0.0, "vmax": lim}), shading="flat")
         failed = ds.status.values[order] != 0
         for k in np.flatnonzero(failed):
             ah.add_patch(mpl.patches.Rectangle((k - 0.5, ye[0]), 1.0, ye[-1] - ye[0], fill=False, hatch="xx",

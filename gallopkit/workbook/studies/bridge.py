@@ -268,6 +268,14 @@ def bridge_findings(ds: xr.Dataset) -> list[str]:
                    f"{'stay' if none.size == 1 else 'stays'}: " + "; ".join(
                        f"{_ids(v)}: {key}" for key, v in groups.items())
                    + f" (e.g. stay {ids[none[0]]}: {notes[none[0]]}).")
+        sp = ds.sizing_critical_speed.values[none]
+        lowest = np.where(np.isnan(sp), np.inf, sp).min(axis=-1)  # over the yaws; inf: stable
+        at_end = [ids[k] for k, low in zip(none, lowest) if np.isfinite(low).any()
+                  and int(np.argmax(low)) == low.size - 1 and (gov[k] in ("galloping", "both"))]
+        if at_end:
+            out.append(f"On {len(at_end)} of them ({_ids(at_end)}) the lowest critical speed is highest at the "
+                       f"grid's largest coefficient, {float(ds.coefficient.values[-1]):g} c_opt,1: a larger "
+                       "coefficient, beyond the sizing grid (design.coefficients.stop), may meet the design.")
     failed = np.flatnonzero(~ok)
     if failed.size:
         out.append(f"The computation failed on {failed.size} {'stay' if failed.size == 1 else 'stays'}: " + "; ".join(
