@@ -561,8 +561,14 @@ def test_bridge_findings_are_the_datasets_numbers(bridge_ds):
                                                                f"{int(sized.sum())} of 4 stays")
     assert n["no_damper_can"] == [str(s) for s in ds.cable.values[~sized]]
     assert sum(n["governing_criterion"].values()) == int(sized.sum())
+    (none,) = [s for s in f if s.startswith("No damper at the allowed position")]
     for sid in n["no_damper_can"]:
-        assert sid in f[-1] and f[-1].startswith("No damper at the allowed position")
+        assert sid in none
+    # the quick grid ends at c_opt,1 with the longest stay's lowest critical speed highest there
+    lowest = ds.sizing_critical_speed.isel(cable=-1).min("yaw").values
+    assert int(np.argmax(lowest)) == lowest.size - 1
+    assert f[-1].startswith(f"On 1 of them ({ds.cable.values[-1]}) the lowest critical speed is highest at the grid's "
+                            "largest coefficient, 1 c_opt,1")
 
 
 def test_bridge_findings_and_figures_with_a_failed_stay(bridge_ds):
