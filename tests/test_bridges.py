@@ -322,12 +322,12 @@ def test_the_example_bridge_loads_with_80_stays():
 
 
 def test_the_scruton_limit_applies_to_the_planes_the_damper_law_acts_in(tmp_path):
-    from gallopkit.bridges.stay import _damped_planes
+    from gallopkit.bridges.stay import damped_planes
 
-    assert _damped_planes([{"plane": "y"}]) == [1] and _damped_planes([{"plane": "x"}]) == [0]
-    assert _damped_planes([{"plane": "x"}, {"plane": "y"}]) == [0, 1]
-    assert _damped_planes([{"direction": 30.0}]) == [0, 1] and _damped_planes([{"direction": -90.0}]) == [0]
-    assert _damped_planes([]) == [1]
+    assert damped_planes([{"plane": "y"}]) == [1] and damped_planes([{"plane": "x"}]) == [0]
+    assert damped_planes([{"plane": "x"}, {"plane": "y"}]) == [0, 1]
+    assert damped_planes([{"direction": 30.0}]) == [0, 1] and damped_planes([{"direction": -90.0}]) == [0]
+    assert damped_planes([]) == [1]
     # a y-plane damper alone: the x plane (inherent damping only) is not what the limit checks
     study = {**STUDY, "dampers": [STUDY["dampers"][0]]}
     path = write_bridge(tmp_path, study=study, cables=CABLES.replace(",0.03,60000", ",,"),

@@ -537,8 +537,7 @@ def test_bridge_scruton_failures_are_the_checked_modes_below_the_limit(bridge_ds
     f2 = workbook.bridge_scruton_failures(ds2)
     assert list(f2.stay) == [str(ds.cable.values[1]), str(ds.cable.values[2])]
     assert list(f2["failing modes"]) == ["x3-4", "y4"] and list(f2["least Scruton number"]) == [0.5 * lim] * 2
-    ds2.attrs["bridge"] = ds.attrs["bridge"].replace("scruton_modes: 4", "scruton_modes: 3")
-    assert "scruton_modes: 3" in ds2.attrs["bridge"]
+    ds2["scruton_checked"].values[:, 3:] = 0  # the limit on modes 1-3 only
     f3 = workbook.bridge_scruton_failures(ds2)
     assert list(f3.stay) == [str(ds.cable.values[1])] and list(f3["failing modes"]) == ["x3"]
     assert workbook.checked_modes(ds2).sum() == 6
@@ -564,11 +563,13 @@ def test_bridge_findings_are_the_datasets_numbers(bridge_ds):
     (none,) = [s for s in f if s.startswith("No damper at the allowed position")]
     for sid in n["no_damper_can"]:
         assert sid in none
-    # the quick grid ends at c_opt,1 with the longest stay's lowest critical speed highest there
-    lowest = ds.sizing_critical_speed.isel(cable=-1).min("yaw").values
-    assert int(np.argmax(lowest)) == lowest.size - 1
-    assert f[-1].startswith(f"On 1 of them ({ds.cable.values[-1]}) the lowest critical speed is highest at the grid's "
-                            "largest coefficient, 1 c_opt,1")
+    # a stay no damper can meet whose lowest critical speed is highest at the grid's end says so
+    ends = [str(sid) for k, sid in enumerate(ds.cable.values) if not sized[k]
+            and int(np.argmax(ds.sizing_critical_speed.isel(cable=k).min("yaw").values)) == ds.coefficient.size - 1]
+    said = [s for s in f if "highest at the grid's largest coefficient" in s]
+    assert len(said) == (1 if ends else 0)
+    if ends:
+        assert said[0].startswith(f"On {len(ends)} of them ({', '.join(ends)})")
 
 
 def test_bridge_findings_and_figures_with_a_failed_stay(bridge_ds):

@@ -26,7 +26,7 @@ from ..dataset import interruptible, remove_stale, save, uninterrupted
 from ..params import ParameterError
 from ..sweep import _client, _close, _Partial
 from .spec import Bridge, cable_table_csv
-from .stay import STAY_VARIABLES, failed_stay, solve_stay, stay_shapes
+from .stay import STAY_VARIABLES, checked_mask, failed_stay, solve_stay, stay_shapes
 
 __all__ = ["run_bridge", "bridge_dataset", "summary_rows", "summary_text"]
 
@@ -250,6 +250,9 @@ def bridge_dataset(bridge: Bridge, results: list[dict]) -> xr.Dataset:
             arr = arr.take(0, axis=1 + dims.index("case"))
             d = tuple(x for x in d if x != "case")
         data[name] = (d, arr, _ATTRS[name])
+    data["scruton_checked"] = (("plane", "mode"), checked_mask(bridge).astype(np.int8),
+                               {"units": "1", "long_name": "1 where the Scruton limit applies (design.scruton_modes "
+                                                           "of the planes the damper law acts in)"})
     for col, unit in _INPUTS.items():
         data[col] = ("cable", np.array([s.cable[col] for s in bridge.stays], float), {"units": unit})
     coords = {
@@ -290,11 +293,11 @@ def summary_rows(ds: xr.Dataset) -> list[dict]:
         v = {n: ds[n].values[k] for n in ("length", "inclination", "lowest_critical_speed", "governing_yaw",
                                             "meets_design", "required_coefficient", "optimal_coefficient",
                                             "governing_criterion", "sizing_note", "status", "failure_reason")}
-        sc = ds.scruton_number.values[k]
+        sc = ds.scruton_number.values[k][ds.scruton_checked.values.astype(bool)]
         rows.append({
             "id": str(sid), "length": num(v["length"]), "inclination": num(v["inclination"]),
             "lowest_critical_speed": num(v["lowest_critical_speed"]), "governing_yaw": num(v["governing_yaw"]),
-            "min_scruton": num(np.nanmin(sc)) if np.isfinite(sc).any() else None,
+            "min_scruton": num(np.nanmin(sc)) if np.isfinite(sc).any() else None,  # of the checked modes
             "meets_design": None if int(v["meets_design"]) < 0 else bool(v["meets_design"]),
             "required_coefficient": num(v["required_coefficient"]),
             "required_over_optimal": (num(v["required_coefficient"] / v["optimal_coefficient"])

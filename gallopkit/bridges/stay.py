@@ -36,7 +36,7 @@ from ..modes import optimal_coefficient
 from ..params import Params
 from .spec import Bridge, moved_dampers
 
-__all__ = ["solve_stay", "STAY_VARIABLES", "stay_shapes", "failed_stay"]
+__all__ = ["solve_stay", "STAY_VARIABLES", "stay_shapes", "failed_stay", "damped_planes", "checked_mask"]
 
 #: Longest reason kept for a stay [characters].
 REASON_LENGTH = 240
@@ -152,7 +152,7 @@ def _damping(p: Params, n_modes: int) -> np.ndarray:
     return z
 
 
-def _damped_planes(dampers: list[dict]) -> list[int]:
+def damped_planes(dampers: list[dict]) -> list[int]:
     """Planes (0 x, 1 y) a damper law acts in: its principal planes, both for an inclined device."""
     planes = set()
     for d in dampers:
@@ -164,6 +164,15 @@ def _damped_planes(dampers: list[dict]) -> list[int]:
     return sorted(planes) or [1]
 
 
+def checked_mask(bridge: Bridge) -> np.ndarray:
+    """(plane, mode) True where the Scruton limit applies: modes 1..``design.scruton_modes``
+    (default every mode) of every plane the damper law acts in (docs/theory.md (S2))."""
+    n_modes = int(bridge.study["analysis"]["n_modes"])
+    mask = np.zeros((2, n_modes), bool)
+    mask[damped_planes(bridge.study.get("dampers") or [{"plane": "y"}]), : bridge.design.scruton_modes or n_modes] = True
+    return mask
+
+
 class _Stay:
     """The evaluations of one stay (module docstring)."""
 
@@ -173,7 +182,7 @@ class _Stay:
         self.cases = bridge.cases
         self.design = bridge.design
         self.template = bridge.study.get("dampers") or []
-        self.planes = _damped_planes(self.template or [{"plane": "y"}])
+        self.planes = damped_planes(self.template or [{"plane": "y"}])
         self.n_modes = int(bridge.study["analysis"]["n_modes"])
         self.checked = self.design.scruton_modes or self.n_modes
         self.rho = float(bridge.study["wind"]["air_density"])

@@ -105,23 +105,11 @@ def stays_by_length(ds) -> np.ndarray:
     return np.argsort(length, kind="stable")
 
 
-def _design(ds: xr.Dataset) -> dict:
-    from ...params import _yaml_load
-
-    return _yaml_load(ds.attrs["bridge"])
-
-
 def checked_modes(ds: xr.Dataset) -> xr.DataArray:
     """dims (plane, mode): True where the Scruton limit applies, the modes 1..``design.scruton_modes``
-    (default every mode) of each plane the damper law acts in (docs/theory.md (S2))."""
-    from ...bridges.stay import _damped_planes
-
-    data = _design(ds)
-    n = data["design"].get("scruton_modes") or ds.mode.size
-    planes = _damped_planes(data.get("dampers") or [{"plane": "y"}])
-    mask = np.zeros((ds.plane.size, ds.mode.size), bool)
-    mask[planes, :n] = True
-    return xr.DataArray(mask, coords={"plane": ds.plane, "mode": ds["mode"]}, dims=("plane", "mode"))
+    (default every mode) of each plane the damper law acts in (docs/theory.md (S2)); the
+    dataset's ``scruton_checked``."""
+    return ds.scruton_checked.astype(bool)
 
 
 def checked_min_scruton(ds: xr.Dataset) -> xr.DataArray:
