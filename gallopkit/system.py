@@ -484,7 +484,9 @@ def hopf_point(system: GallopingSystem, speed: float, frequency: float, vector: 
                bounds: tuple[float, float], *, tol: float = HOPF_TOL,
                max_iter: int = HOPF_MAX_ITER) -> tuple[HopfPoint | None, int]:
     r"""Newton on the bordered Hopf system :math:`(S(U) - i\omega I)v = 0`, :math:`c^H v = 1`
-    for the real U, :math:`\omega` and the complex v (docs/theory.md (H1)-(H3)).
+    for the real U, :math:`\omega` and the complex v (docs/theory.md (H1)-(H3)); with a
+    damping linear in U, on the same equations multiplied by :math:`I + UB` (the pencil
+    form (H2'), which needs no solve for S).
 
     Parameters
     ----------
@@ -509,17 +511,29 @@ def hopf_point(system: GallopingSystem, speed: float, frequency: float, vector: 
     U, om = float(speed), float(frequency)
     K = np.zeros((2 * n + 2, 2 * n + 2))
     eye = np.eye(n)
+    pencil = system.linear  # (H2'): (J + U A - i w (I + U B)) v = 0, no solve for S
+    if pencil:
+        J0 = system.J if system.J is not None else np.diag(system.Lambda).astype(complex)
+        A = system.A
+        B = system.B if system.B is not None else np.zeros((n, n), complex)
     for it in range(1, max_iter + 1):
-        S, dS = system.derivative(U)
-        M = S - 1j * om * eye
+        if pencil:
+            Mx = eye + U * B
+            M = J0 + U * A - 1j * om * Mx
+            g = (A - 1j * om * B) @ v  # dF/dU
+            h = -1j * (Mx @ v)  # dF/dw
+        else:
+            S, dS = system.derivative(U)
+            M = S - 1j * om * eye
+            g = dS @ v
+            h = -1j * v
         r = M @ v
         r2 = np.vdot(c, v) - 1.0
-        # (H2): the real form of [[S - i w I, S'v, -i v], [c^H, 0, 0]]
+        # (H2): the real form of [[M, dF/dU, dF/dw], [c^H, 0, 0]]
         K[:n, :n], K[:n, n:2 * n] = M.real, -M.imag
         K[n:2 * n, :n], K[n:2 * n, n:2 * n] = M.imag, M.real
-        g = dS @ v
         K[:n, 2 * n], K[n:2 * n, 2 * n] = g.real, g.imag
-        K[:n, 2 * n + 1], K[n:2 * n, 2 * n + 1] = v.imag, -v.real  # -i v
+        K[:n, 2 * n + 1], K[n:2 * n, 2 * n + 1] = h.real, h.imag
         ch = c.conj()
         K[2 * n, :n], K[2 * n, n:2 * n] = ch.real, -ch.imag
         K[2 * n + 1, :n], K[2 * n + 1, n:2 * n] = ch.imag, ch.real

@@ -203,7 +203,9 @@ def _distributed(bridge, todo, workers, scheduler, keep) -> None:
     client, cluster = _client(workers if workers is not None else (os.cpu_count() or 1), scheduler)
     try:
         n_workers = max(1, len(client.scheduler_info()["workers"]))
-        queue = list(todo)
+        # the longest stays first (they cost most): the last tasks are short, and no worker
+        # idles long at the end; the results are stored by stay, so the order changes no byte
+        queue = sorted(todo, key=lambda i: -float(bridge.stays[i].cable["length"]))
         flight = {}
 
         def submit():

@@ -13,7 +13,7 @@ criteria, and the study sections every stay shares (the Bridges page of the docs
       scruton_min: 10.0              # PTI DC45.1 / FHWA-HRT-05-083
       yaw: {start: 0.0, stop: 180.0, count: 19}
       damper_position: 0.02          # d/L, or {height: 2.5} m above the deck anchorage
-      coefficients: {start: 0.01, stop: 1.0, count: 20}   # x the Krenk optimum of mode 1
+      coefficients: {start: 0.01, stop: 2.0, count: 20}   # x the Krenk optimum of mode 1
     dampers: [...]                   # the installed damper law (as any study file)
     wind: {...}
     aerodynamics: {...}
@@ -130,7 +130,7 @@ class DesignParams(_Model):
     damper_position: Union[float, DamperHeight] = Field(
         description="Where the sized damper may sit: d/L (0 < d/L < 0.5) or {height: h} in m above the deck")
     coefficients: CoefficientGrid = Field(
-        default_factory=lambda: CoefficientGrid(start=0.01, stop=1.0, count=20, rtol=0.01))
+        default_factory=lambda: CoefficientGrid(start=0.01, stop=2.0, count=20, rtol=0.01))
 
     @model_validator(mode="after")
     def _position(self):

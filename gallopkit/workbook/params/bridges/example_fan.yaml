@@ -32,7 +32,7 @@ design:
   scruton_modes: 4               # the limit applied to modes 1-4 of each damped plane (illustrative)
   yaw: {start: 0.0, stop: 180.0, count: 19}
   damper_position: {height: 4.0} # m above the deck anchorage (illustrative)
-  coefficients: {start: 0.01, stop: 2.0, count: 20, rtol: 0.01}   # x c_opt,1 of mode 1, past its optimum
+  coefficients: {start: 0.01, stop: 2.0, count: 20, rtol: 0.02}   # x c_opt,1 of mode 1, past its optimum; c to 2 %
 dampers:                         # installed: a pair of dashpots (in-plane y and out-of-plane x)
   - {plane: y, position: 0.02, coefficient: optimal}
   - {plane: x, position: 0.02, coefficient: optimal}
