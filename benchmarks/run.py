@@ -41,6 +41,7 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
 import gallopkit  # noqa: E402
+from gallopkit.params import with_overrides  # noqa: E402
 from gallopkit.system import assemble, critical_wind_speed  # noqa: E402
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
@@ -130,6 +131,15 @@ def _search_points(n_modes, quick):
     return out
 
 
+def _sweep_points(N, quick):
+    """A damper-coefficient sweep of the paper's cable with exact modes (case full, 0.5 %
+    inherent damping at N = 40, as _search_points), the points in sweep order."""
+    extra = ["cable.structural_damping_ratio=0.005"] if N == 40 else []
+    base = gallopkit.load_params(PAPER, ["analysis.modal_method=exact", f"analysis.n_modes={N}", *extra])
+    coefs = np.geomspace(3e4, 1.5e6, 6 if quick else 40)
+    return [(with_overrides(base, {"dampers.0.coefficient": float(c)}), "full") for c in coefs]
+
+
 def bench_search(quick):
     """The bordered Hopf Newton (docs/theory.md (H1)-(H5)) against the march and Brent's
     method on the same points (systems assembled once), the critical speed against three bare
@@ -157,6 +167,28 @@ def bench_search(quick):
             "eigen_solves_per_point_march": float(np.mean([r.evaluations for r in res["march"]])),
             "newton_solves_per_point": float(np.mean([r.newton_solves for r in res["hopf"]])),
             "labels_identical": bool(labels), "speeds_agree": bool(same and rel <= 1e-9),
+            "max_relative_difference": rel,
+        }
+    # per point along a sweep, everything included (assembly, modes, roots): the new path
+    # (Hopf Newton, roots carried from the neighbouring point) against the march with the
+    # roots computed afresh, as every point cost before, on the same points
+    for N in (10, 40):
+        sweep_pts = _sweep_points(N, quick)
+
+        def new():
+            with carry_roots():
+                return [critical_wind_speed(p, c) for p, c in sweep_pts]
+
+        t_new, r_new = best(new, rep)
+        t_old, r_old = best(lambda: [critical_wind_speed(p, c, search="march") for p, c in sweep_pts], rep)
+        rel = max((abs(a.speed - b.speed) / b.speed for a, b in zip(r_new, r_old) if b.speed), default=0.0)
+        out[f"sweep_N{N}"] = {
+            "points": len(sweep_pts), "new_ms_per_point": 1e3 * t_new / len(sweep_pts),
+            "old_ms_per_point": 1e3 * t_old / len(sweep_pts), "old_over_new": t_old / t_new,
+            "labels_identical": all((a.system_mode, a.structural_mode, a.plane) == (b.system_mode, b.structural_mode,
+                                                                                    b.plane)
+                                    for a, b in zip(r_new, r_old)),
+            "speeds_agree": all((a.speed is None) == (b.speed is None) for a, b in zip(r_new, r_old)) and rel <= 1e-9,
             "max_relative_difference": rel,
         }
     # one critical speed (case full, N = 10, given its system) against 3 bare eigvals of its size

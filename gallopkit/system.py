@@ -294,13 +294,11 @@ def assemble(params: Params, case: str, n_modes: int | None = None, method: str 
     norms = np.einsum("z,zak->k", wq, np.abs(shapes) ** 2)
     pidx = np.where(co.plane == "x", 0, 1)
 
+    flat = shapes.reshape(-1, co.size)  # (nz * 2, n): the planes' components of each point
+
     def project(W):
-        Phi = np.zeros((co.size, co.size), dtype=complex)
-        for al in (0, 1):
-            for be in (0, 1):
-                if not (shapes[:, al].any() and shapes[:, be].any()):
-                    continue
-                Phi += shapes[:, al].T @ (W[:, al, be][:, None] * shapes[:, be])
+        # Phi_kl = sum over z, a, b of psi_ak(z) W_ab(z) psi_bl(z): one product
+        Phi = flat.T @ np.einsum("zab,zbk->zak", W, shapes).reshape(-1, co.size)
         if case in ("1.ii", "1.ii.r", "2.iii"):
             Phi[pidx[:, None] != pidx[None, :]] = 0.0  # plane coupling neglected (one plane anyway)
         if case in ("2.ii", "2.iii"):

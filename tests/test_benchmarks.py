@@ -20,6 +20,8 @@ def test_benchmark_quick_json():
         assert se[n]["labels_identical"] and se[n]["speeds_agree"] and se[n]["points"] > 0
         assert se[n]["eigen_solves_per_point_hopf"] <= 4 < se[n]["eigen_solves_per_point_march"]
         assert math.isfinite(se[n]["march_over_hopf"])
+        sw = se[f"sweep_{n}"]
+        assert sw["labels_identical"] and sw["speeds_agree"] and math.isfinite(sw["old_over_new"])
     assert se["critical_vs_3_eigvals"]["eigen_solves"] <= 4 and math.isfinite(se["critical_vs_3_eigvals"]["ratio"])
     rw = se["roots_warm_vs_cold"]
     assert rw["max_relative_difference"] <= 1e-12 and rw["warm_starts"] > 0

@@ -264,15 +264,6 @@ class Bridge:
         s = math.sin(math.radians(c["inclination"]))
         return a.height / (c["length"] * s) if s > 0 else math.inf
 
-    def identity(self) -> str:
-        """Everything that determines the results, as text (the resume check; the file's attrs)."""
-        import json
-
-        return json.dumps({"name": self.name, "design": self.design.model_dump(mode="json"),
-                           "study": self.study, "stays": [[s.id, s.cable, s.damper_position, s.damper_coefficient]
-                                                          for s in self.stays],
-                           "cables_source": self.cables_source}, sort_keys=True)
-
     def to_yaml(self) -> str:
         """The bridge's inputs as YAML (recorded in the output file)."""
         import yaml
@@ -428,6 +419,8 @@ def _model(cls, data, key: str):
 def load_bridge(path: str | Path, overrides=None) -> Bridge:
     """Load and validate a bridge study file (module docstring); `overrides` as
     :func:`gallopkit.params.load_params` takes them (``design.wind_speed=50``)."""
+    import yaml
+
     from .geometry import fan_stays
 
     path = Path(path)
@@ -437,7 +430,7 @@ def load_bridge(path: str | Path, overrides=None) -> Bridge:
         data = _parse_yaml(text)
     except _InputError as exc:
         raise ParameterError(f"bridge file {name}: {_input_text(exc)}") from None
-    except Exception as exc:  # yaml.YAMLError
+    except yaml.YAMLError as exc:
         raise ParameterError(f"bridge file {name} is {_yaml_error_text(exc)}") from None
     if not isinstance(data, dict) or "bridge" not in data:
         raise ParameterError(f"bridge file {name} must hold a mapping with a 'bridge:' section (cables or "

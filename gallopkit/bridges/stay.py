@@ -17,7 +17,10 @@ coefficient meets the design when
   (PTI DC45.1-18; :func:`gallopkit.criteria.scruton_number`).
 
 The smallest grid coefficient that meets both brackets the answer with its lower
-neighbour, and bisection in :math:`\log c` refines it to ``design.coefficients.rtol``
+neighbour; the first trial is where the smaller relative margin of the two criteria,
+interpolated in :math:`\log c` between them, crosses zero (raised by rtol/2), the second
+1 + rtol below the feasible end, then bisection in :math:`\log c` refines it to
+``design.coefficients.rtol``
 (neither criterion need be monotone in c: beyond the optimum more damping coefficient
 damps less; the grid is what finds the first feasible interval). The criterion that fails
 just below the answer governs the stay (``both`` when both do). When no grid coefficient
@@ -215,6 +218,16 @@ class _Stay:
                     return out
         return out
 
+    def margin(self, lowest_speeds, min_scruton) -> float:
+        """The smaller relative margin of (S1) and (S2) at one coefficient (< 0: fails),
+        from the lowest critical speed at each yaw (NaN: stable up to the search limit)."""
+        stop = float(self.b.study["analysis"]["wind_speed"]["stop"])
+        low = float(np.min(np.where(np.isnan(lowest_speeds), stop, lowest_speeds)))
+        m = low / self.design.wind_speed - 1.0
+        if self.design.scruton_min > 0.0:
+            m = min(m, float(min_scruton) / self.design.scruton_min - 1.0)
+        return m
+
     def galloping_ok(self, speeds) -> bool:
         return not bool((speeds < self.design.wind_speed).any())
 
@@ -318,9 +331,17 @@ def _solve(bridge: Bridge, i: int) -> dict:
     lo, hi = coefs[k - 1], coefs[k]
     g_lo, s_lo, sp_lo = grid[k - 1]
     order = np.argsort(np.where(np.isnan(sp_lo), math.inf, sp_lo).min(axis=0), kind="stable")
+    rtol = design.coefficients.rtol
+    # the first trials: where the margin to the design, interpolated in ln c between the grid's
+    # two coefficients, crosses zero, and 1 + rtol below it; then bisection in ln c
+    m_lo = st.margin(out["sizing_critical_speed"][k - 1], out["sizing_min_scruton"][k - 1])
+    m_hi = st.margin(out["sizing_critical_speed"][k], out["sizing_min_scruton"][k])
+    guess = lo * (hi / lo) ** (m_lo / (m_lo - m_hi)) * (1.0 + 0.5 * rtol) if m_lo < 0.0 <= m_hi else math.nan
     steps = 0
-    while hi / lo > 1.0 + design.coefficients.rtol:
-        mid = math.sqrt(lo * hi)
+    while hi / lo > 1.0 + rtol:
+        mid = guess if steps == 0 else hi / (1.0 + rtol) if steps == 1 else math.sqrt(lo * hi)
+        if not lo < mid < hi:
+            mid = math.sqrt(lo * hi)
         pm = st.sized(a, mid)
         s_ok = st.min_scruton(st.scruton(pm)[1])[0] >= design.scruton_min
         g_ok = st.galloping_ok(st.speeds(pm, order=order, stop_below=design.wind_speed))
