@@ -22,7 +22,8 @@ import numpy as np
 import xarray as xr
 
 from .. import __version__, references
-from ..dataset import interruptible, remove_stale, save, uninterrupted
+from ..dataset import (CHECKSUMS_ATTR, CRC_ATTR, FileIntegrityError, interruptible, remove_stale, seal,
+                       temporary_beside, uninterrupted)
 from ..params import ParameterError
 from ..sweep import _client, _close, _Partial
 from .spec import Bridge, cable_table_csv
@@ -133,11 +134,12 @@ def run_bridge(bridge: Bridge, *, output=None, workers: int | None = None, sched
             store.acquire(resume)
         try:
             results = _compute(bridge, store, workers, scheduler, progress)
-            ds = bridge_dataset(bridge, results)
-            if output is not None:
-                with uninterrupted():
-                    save(ds, output)
-                    store.remove()
+            if output is None:
+                return bridge_dataset(bridge, results)
+            _write(bridge, store, output)
+            ds = xr.open_dataset(output, engine="h5netcdf")  # lazily; HDF5 checks each chunk it reads
+            for key in (CHECKSUMS_ATTR, CRC_ATTR):
+                ds.attrs.pop(key, None)
             return ds
         except BaseException:
             if store is not None:
@@ -160,7 +162,7 @@ def _compute(bridge: Bridge, store, workers, scheduler, progress) -> list[dict]:
                       flush=True)
                 store.done.pop(k)
             else:
-                done[k] = slab
+                done[k] = None  # read again when the file is written, one stay at a time
     todo = [i for i in range(n) if i not in done]
     bar = None
     if progress:
@@ -187,14 +189,82 @@ def _compute(bridge: Bridge, store, workers, scheduler, progress) -> list[dict]:
     finally:
         if bar is not None:
             bar.close()
-    out = []
-    for i in range(n):
-        res = done[i] if done.get(i) is not None else store.load(i)
-        if res is None:
-            raise ParameterError(f"{store.dir}: the stored result of stay {bridge.stays[i].id} was damaged while "
+    return None if store is not None else [done[i] for i in range(n)]
+
+
+def _load(bridge: Bridge, store, k: int) -> dict:
+    slab = store.load(k)
+    if slab is None:
+        raise FileIntegrityError(f"{store.dir}: the stored result of stay {bridge.stays[k].id} was damaged while "
                                  "the bridge ran; run it again with --resume")
-        out.append(res)
-    return out
+    return slab
+
+
+def _write(bridge: Bridge, store, path: Path) -> None:
+    """The netCDF file of :func:`bridge_dataset` written from the stored stays, one stay at a
+    time (the client holds one stay, whatever the size of the bridge), into a temporary file
+    beside `path` that replaces it when complete; the partial store goes with it. The same
+    stays give the same bytes, however many runs computed them."""
+    import h5netcdf
+
+    n = len(bridge.stays)
+    one_case = len(bridge.cases) == 1
+    widths = {name: 1 for name, (_, dt, _) in STAY_VARIABLES.items() if np.dtype(dt).kind == "U"}
+    for k in range(n):  # every stored stay verified, and the widths of its texts
+        slab = _load(bridge, store, k)
+        for name in widths:
+            widths[name] = max(widths[name], _utf8_width(slab[name]))
+    coords, extra, attrs = _frame(bridge)
+    tmp = temporary_beside(path)
+    try:
+        with h5netcdf.File(tmp, "w") as f:
+            f.attrs.update(attrs)
+            for name, (dim, values, at) in coords.items():
+                f.dimensions[dim] = values.size
+            for name, (dim, values, at) in coords.items():
+                _variable(f, name, (dim,), values, at, (values.size,))
+            for name, (dims, values, at) in extra.items():
+                _variable(f, name, dims, values, at, values.shape)
+            rows = min(n, 16)
+            for name, (dims, dt, _) in STAY_VARIABLES.items():
+                d = ("cable", *[x for x in dims if not (one_case and x == "case")])
+                shape = tuple(f.dimensions[x].size for x in d)
+                kind = f"S{widths[name]}" if name in widths else np.dtype(dt)
+                var = f.create_variable(name, d, kind, chunks=(rows, *shape[1:]), fletcher32=True)
+                var.attrs.update(_ATTRS[name])
+                if name in widths:
+                    var.attrs["_Encoding"] = "utf-8"
+            for k in range(n):
+                slab = _load(bridge, store, k)
+                for name, (dims, dt, _) in STAY_VARIABLES.items():
+                    val = np.asarray(slab[name]).astype(dt)
+                    if one_case and "case" in dims:
+                        val = val.take(0, axis=dims.index("case"))
+                    f.variables[name][k] = np.char.encode(val, "utf-8") if name in widths else val
+        seal(tmp)
+        with uninterrupted():
+            os.replace(tmp, path)
+            store.remove()
+    finally:
+        if os.path.exists(tmp):
+            os.unlink(tmp)
+
+
+def _utf8_width(values) -> int:
+    return max([1] + [len(str(x).encode("utf-8")) for x in np.asarray(values).ravel()])
+
+
+def _variable(f, name, dims, values, attrs, chunks) -> None:
+    """A variable of the file, written whole (texts as fixed-width UTF-8, as the sweep's)."""
+    values = np.asarray(values)
+    if values.dtype.kind == "U":
+        var = f.create_variable(name, dims, f"S{_utf8_width(values)}", chunks=chunks, fletcher32=True)
+        var[...] = np.char.encode(values, "utf-8")
+        var.attrs["_Encoding"] = "utf-8"
+    else:
+        var = f.create_variable(name, dims, values.dtype, chunks=chunks, fletcher32=True)
+        var[...] = values
+    var.attrs.update(attrs)
 
 
 def _distributed(bridge, todo, workers, scheduler, keep) -> None:
@@ -235,38 +305,24 @@ def _distributed(bridge, todo, workers, scheduler, keep) -> None:
         _close(client, cluster)
 
 
-def bridge_dataset(bridge: Bridge, results: list[dict]) -> xr.Dataset:
-    """The bridge's dataset from the stays' arrays, in stay order (the Bridges page of the docs, the dataset).
-
-    dims ``cable`` (the stay ids), ``yaw`` [deg], ``mode`` (1..N), ``plane`` (x, y),
-    ``coefficient`` (the sizing grid, as multiples of c_opt,1) and ``case`` when
-    ``analysis.cases`` has more than one.
-    """
+def _frame(bridge: Bridge):
+    """The coordinates, the stays' inputs and the attributes of a bridge's dataset."""
     sizes = stay_shapes(bridge)
-    one_case = sizes["case"] == 1
-    data = {}
-    for name, (dims, dt, _fill) in STAY_VARIABLES.items():
-        arr = np.stack([np.asarray(r[name]).astype(dt) for r in results])
-        d = ("cable", *dims)
-        if one_case and "case" in dims:
-            arr = arr.take(0, axis=1 + dims.index("case"))
-            d = tuple(x for x in d if x != "case")
-        data[name] = (d, arr, _ATTRS[name])
-    data["scruton_checked"] = (("plane", "mode"), checked_mask(bridge).astype(np.int8),
-                               {"units": "1", "long_name": "1 where the Scruton limit applies (design.scruton_modes "
-                                                           "of the planes the damper law acts in)"})
-    for col, unit in _INPUTS.items():
-        data[col] = ("cable", np.array([s.cable[col] for s in bridge.stays], float), {"units": unit})
     coords = {
         "cable": ("cable", np.array([s.id for s in bridge.stays]), {"long_name": "stay id"}),
         "yaw": ("yaw", bridge.yaws, {"units": "deg", "long_name": "yaw from the stay's vertical plane (90 = normal)"}),
-        "mode": ("mode", np.arange(1, sizes["mode"] + 1), {"long_name": "structural mode n of each plane"}),
         "plane": ("plane", np.array(["x", "y"]), {}),
+        "mode": ("mode", np.arange(1, sizes["mode"] + 1), {"long_name": "structural mode n of each plane"}),
         "coefficient": ("coefficient", bridge.design.coefficients.factors(),
                         {"units": "1", "long_name": "sizing coefficient over c_opt,1 (Krenk optimum of mode 1)"}),
     }
-    if not one_case:
+    if sizes["case"] > 1:
         coords["case"] = ("case", np.array(bridge.cases), {})
+    extra = {"scruton_checked": (("plane", "mode"), checked_mask(bridge).astype(np.int8),
+                                 {"units": "1", "long_name": "1 where the Scruton limit applies (design.scruton_modes "
+                                                             "of the planes the damper law acts in)"})}
+    for col, unit in _INPUTS.items():
+        extra[col] = (("cable",), np.array([s.cable[col] for s in bridge.stays], float), {"units": unit})
     an = bridge.study["analysis"]
     attrs = {
         "title": f"gallopkit bridge: {bridge.name}",
@@ -281,6 +337,27 @@ def bridge_dataset(bridge: Bridge, results: list[dict]) -> xr.Dataset:
         "scruton_min": float(bridge.design.scruton_min),
         "reference": "; ".join(references.full(k) for k in (references.PAPER_KEY, "krenk2000", "pti_dc45_2018")),
     }
+    return coords, extra, attrs
+
+
+def bridge_dataset(bridge: Bridge, results: list[dict]) -> xr.Dataset:
+    """The bridge's dataset from the stays' arrays, in stay order (the Bridges page of the docs, the dataset).
+
+    dims ``cable`` (the stay ids), ``yaw`` [deg], ``mode`` (1..N), ``plane`` (x, y),
+    ``coefficient`` (the sizing grid, as multiples of c_opt,1) and ``case`` when
+    ``analysis.cases`` has more than one. (A run with an output file writes the same
+    variables to it stay by stay, :func:`_write`.)
+    """
+    one_case = len(bridge.cases) == 1
+    coords, extra, attrs = _frame(bridge)
+    data = dict(extra)
+    for name, (dims, dt, _fill) in STAY_VARIABLES.items():
+        arr = np.stack([np.asarray(r[name]).astype(dt) for r in results])
+        d = ("cable", *dims)
+        if one_case and "case" in dims:
+            arr = arr.take(0, axis=1 + dims.index("case"))
+            d = tuple(x for x in d if x != "case")
+        data[name] = (d, arr, _ATTRS[name])
     return xr.Dataset(data, coords=coords, attrs=attrs)
 
 
