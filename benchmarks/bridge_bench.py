@@ -48,8 +48,11 @@ def bench_bridge(quick, cluster_factory, peak_rss):
                     t0 = time.perf_counter()
                     ds = run_bridge(b, scheduler=cluster.scheduler_address, output=Path(tmp) / "bridge.nc")
                     t_end = time.perf_counter() - t0
-            # client memory against the number of stays (cheap stays), streamed to disk
+            # client memory against the number of stays (cheap stays), streamed to disk; a
+            # first small run with a file pays the client's one-time imports (h5py, h5netcdf)
             with tempfile.TemporaryDirectory() as tmp:
+                run_bridge(_subset(load_bridge(EXAMPLE, cheap), 4), scheduler=cluster.scheduler_address,
+                           output=Path(tmp) / "warm.nc")
                 for per_side in ((3, 6) if quick else (25, 100)):
                     big = load_bridge(EXAMPLE, [*cheap, f"bridge.geometry.stays_per_side={per_side}",
                                                 "bridge.geometry.main_spacing=2.4", "bridge.geometry.side_spacing=2.0"])
