@@ -62,7 +62,9 @@ _ATTRS = {
     "optimal_coefficient": {"units": "N s m-1", "long_name": "Krenk optimum of mode 1 at the allowed position"},
     "sizing_coefficient": {"units": "N s m-1", "long_name": "damper coefficients of the sizing grid"},
     "sizing_critical_speed": {"units": "m s-1", "long_name": "lowest critical U(z_e) over the cases, per yaw, "
-                                                             "with the sized damper"},
+                                                             "with the sized damper (NaN: stable up to the search "
+                                                             "limit; -inf: unstable already at "
+                                                             "analysis.wind_speed.start, a Reynolds table)"},
     "sizing_min_scruton": {"units": "1", "long_name": "least Scruton number of the checked modes, sized damper"},
     "required_coefficient": {"units": "N s m-1", "long_name": "smallest damper coefficient at the allowed "
                                                               "position that meets the design (NaN: none can)"},

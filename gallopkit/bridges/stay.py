@@ -292,25 +292,24 @@ def _solve(bridge: Bridge, i: int) -> dict:
     for k, cval in enumerate(coefs):
         pk = st.sized(a, cval)
         sp = st.speeds(pk)
-        lowest = np.where(np.isneginf(sp), -math.inf, sp)
-        out["sizing_critical_speed"][k] = np.min(np.where(np.isnan(lowest), math.inf, lowest), axis=0)
-        out["sizing_critical_speed"][k][~np.isfinite(out["sizing_critical_speed"][k])] = math.nan
+        lowest = np.min(np.where(np.isnan(sp), math.inf, sp), axis=0)  # over the cases
+        out["sizing_critical_speed"][k] = np.where(np.isposinf(lowest), math.nan, lowest)  # -inf kept
         smin = st.min_scruton(st.scruton(pk)[1])[0]
         out["sizing_min_scruton"][k] = smin
         grid.append((st.galloping_ok(sp), smin >= design.scruton_min, sp))
     feasible = [g and s for g, s, _ in grid]
     if not any(feasible):
-        out["governing_criterion"] = np.array(
-            "both" if not any(g for g, _, _ in grid) and not any(s for _, s, _ in grid)
-            else "galloping" if not any(g for g, _, _ in grid) else "scruton" if not any(s for _, s, _ in grid)
-            else "both", "<U10")
+        gal_any, sc_any = any(g for g, _, _ in grid), any(s for _, s, _ in grid)
+        # the criterion no coefficient meets; 'both' also when each is met, but never together
+        out["governing_criterion"] = np.array("galloping" if sc_any and not gal_any else
+                                              "scruton" if gal_any and not sc_any else "both", "<U10")
         best_sc = float(np.nanmax(out["sizing_min_scruton"]))
         lows = np.where(np.isnan(out["sizing_critical_speed"]), math.inf, out["sizing_critical_speed"]).min(axis=1)
         kbest = int(np.argmax(lows))
         why = []
-        if not any(s for _, s, _ in grid):
+        if not sc_any:
             why.append(f"the best Scruton number is {best_sc:.3g} < {design.scruton_min:g}")
-        if not any(g for g, _, _ in grid):
+        if not gal_any:
             why.append(f"the best lowest critical speed is {lows[kbest]:.4g} m/s < {design.wind_speed:g} m/s "
                        f"(at {design.coefficients.factors()[kbest]:.3g} c_opt,1)")
         if not why:
