@@ -199,15 +199,21 @@ def _cmd_eigenvalues(args):
     return 0
 
 
+def _check_workers(args, lowest: int, note: str = "") -> None:
+    """--workers: with no --scheduler, and in [lowest, MAX_WORKERS]."""
+    if args.workers is None:
+        return
+    if args.scheduler is not None:
+        raise ParameterError(f"--workers = {args.workers}: applies to the local cluster only; with --scheduler "
+                             "the scheduler's workers are used")
+    if not lowest <= args.workers <= MAX_WORKERS:
+        raise ParameterError(f"--workers = {args.workers}: allowed is {lowest} <= workers <= {MAX_WORKERS}{note}")
+
+
 def _cmd_sweep(args):
     from .sweep import parse_vary, sweep
 
-    if args.workers is not None:
-        if args.scheduler is not None:
-            raise ParameterError(f"--workers = {args.workers}: applies to the local cluster only; with --scheduler "
-                                 "the scheduler's workers are used")
-        if not 1 <= args.workers <= MAX_WORKERS:
-            raise ParameterError(f"--workers = {args.workers}: allowed is 1 <= workers <= {MAX_WORKERS}")
+    _check_workers(args, 1)
     if args.case and len(args.case) > 1:
         raise ParameterError(f"--case given {len(args.case)} times ({', '.join(args.case)}): a sweep computes one case")
     case = args.case[0] if args.case else "1.i"
@@ -235,13 +241,7 @@ def _cmd_bridge(args):
     from .bridges import load_bridge, run_bridge, summary_rows, summary_text
     from .bridges.spec import cable_table_csv
 
-    if args.workers is not None:
-        if args.scheduler is not None:
-            raise ParameterError(f"--workers = {args.workers}: applies to the local cluster only; with --scheduler "
-                                 "the scheduler's workers are used")
-        if not 0 <= args.workers <= MAX_WORKERS:
-            raise ParameterError(f"--workers = {args.workers}: allowed is 0 <= workers <= {MAX_WORKERS} "
-                                 "(0: in this process, no cluster)")
+    _check_workers(args, 0, " (0: in this process, no cluster)")
     bridge = load_bridge(args.params, args.overrides)
     if args.cables:
         print(cable_table_csv(bridge.stays, bridge.cables_source), end="")

@@ -1362,6 +1362,19 @@ def _read_text(path: Path) -> str:
 _TOP_KEYS = ", ".join(Params.model_fields)
 
 
+def read_yaml(path: Path, what: str = "parameter file") -> Any:
+    """The YAML 1.2 document of the file `path` (a study or a bridge file, `what` in the
+    messages); ParameterError for an unreadable file or document."""
+    name = _file_name(path)
+    text = _read_text(path)
+    try:
+        return _parse_yaml(text)
+    except _InputError as exc:
+        raise ParameterError(f"{what} {name}: {_input_text(exc)}") from None
+    except yaml.YAMLError as exc:
+        raise ParameterError(f"{what} {name} is {_yaml_error_text(exc)}") from None
+
+
 def load_params(path: str | Path, overrides: Mapping[str, Any] | Iterable[str] | None = None) -> Params:
     """Load a study's YAML file into validated, frozen :class:`Params`.
 
@@ -1383,13 +1396,7 @@ def load_params(path: str | Path, overrides: Mapping[str, Any] | Iterable[str] |
                              f"not {type(path).__name__}")
     path = Path(path)
     name = _file_name(path)
-    text = _read_text(path)
-    try:
-        data = _parse_yaml(text)
-    except _InputError as exc:
-        raise ParameterError(f"parameter file {name}: {_input_text(exc)}") from None
-    except yaml.YAMLError as exc:
-        raise ParameterError(f"parameter file {name} is {_yaml_error_text(exc)}") from None
+    data = read_yaml(path)
     if data is None:
         raise ParameterError(f"parameter file {name} is empty; it must hold a mapping of the keys {_TOP_KEYS} "
                              "(see params/paper.yaml)")

@@ -37,9 +37,9 @@ from typing import Literal, Union
 import numpy as np
 from pydantic import Field, ValidationError, model_validator
 
-from ..params import (MAX_WIND_SPEED, CableParams, ParameterError, Params, _format_error, _Model, _apply_items,
-                      _file_name, _g, _InputError, _input_text, _override_items, _parse_yaml, _range, _read_text,
-                      _clip, _resolve_table, _short, _yaml_error_text, parse_params)
+from ..params import (MAX_WIND_SPEED, CableParams, ParameterError, Params, _apply_items, _clip, _file_name,
+                      _format_error, _g, _Model, _override_items, _range, _read_text, _resolve_table, _short,
+                      parse_params, read_yaml)
 
 __all__ = ["Bridge", "Stay", "DesignParams", "load_bridge", "read_cable_table", "cable_table_csv",
            "CABLE_COLUMNS", "MAX_STAYS"]
@@ -419,19 +419,11 @@ def _model(cls, data, key: str):
 def load_bridge(path: str | Path, overrides=None) -> Bridge:
     """Load and validate a bridge study file (module docstring); `overrides` as
     :func:`gallopkit.params.load_params` takes them (``design.wind_speed=50``)."""
-    import yaml
-
     from .geometry import fan_stays
 
     path = Path(path)
     name = _file_name(path)
-    text = _read_text(path)
-    try:
-        data = _parse_yaml(text)
-    except _InputError as exc:
-        raise ParameterError(f"bridge file {name}: {_input_text(exc)}") from None
-    except yaml.YAMLError as exc:
-        raise ParameterError(f"bridge file {name} is {_yaml_error_text(exc)}") from None
+    data = read_yaml(path, "bridge file")
     if not isinstance(data, dict) or "bridge" not in data:
         raise ParameterError(f"bridge file {name} must hold a mapping with a 'bridge:' section (cables or "
                              f"geometry) and the keys {', '.join(k for k in _SECTION_KEYS if k != 'bridge')}")

@@ -185,9 +185,8 @@ class _Stay:
         self.cases = bridge.cases
         self.design = bridge.design
         self.template = bridge.study.get("dampers") or []
-        self.planes = damped_planes(self.template or [{"plane": "y"}])
+        self.mask = checked_mask(bridge)
         self.n_modes = int(bridge.study["analysis"]["n_modes"])
-        self.checked = self.design.scruton_modes or self.n_modes
         self.rho = float(bridge.study["wind"]["air_density"])
 
     def scruton(self, p: Params):
@@ -196,12 +195,10 @@ class _Stay:
         sc = np.where(np.isnan(zeta), np.nan, sc)
         return zeta, sc
 
-    def min_scruton(self, sc) -> tuple[float, int, int]:
-        """The least Scruton number of the checked modes, its plane and mode."""
-        part = sc[self.planes, : self.checked]
-        k = int(np.nanargmin(part)) if np.isfinite(part).any() else 0
-        pl, n = np.unravel_index(k, part.shape)
-        return float(part[pl, n]), self.planes[pl], int(n) + 1
+    def min_scruton(self, sc) -> float:
+        """The least Scruton number of the checked modes (:func:`checked_mask`); NaN if none is known."""
+        vals = sc[self.mask]
+        return float(np.nanmin(vals)) if np.isfinite(vals).any() else math.nan
 
     def speeds(self, p: Params, order=None, stop_below: float | None = None):
         """Critical speeds [case, yaw] (NaN stable; -inf unstable at the table's start); with
@@ -272,7 +269,7 @@ def _solve(bridge: Bridge, i: int) -> dict:
     zeta, sc = st.scruton(p)
     out["damping_ratio"], out["scruton_number"] = zeta, sc
     gal_ok = st.galloping_ok(eff)
-    sc_ok = st.min_scruton(sc)[0] >= design.scruton_min
+    sc_ok = st.min_scruton(sc) >= design.scruton_min
     out["meets_galloping"], out["meets_scruton"] = np.int8(gal_ok), np.int8(sc_ok)
     out["meets_design"] = np.int8(gal_ok and sc_ok)
     # --- the sizing ------------------------------------------------------------------------
@@ -294,7 +291,7 @@ def _solve(bridge: Bridge, i: int) -> dict:
         sp = st.speeds(pk)
         lowest = np.min(np.where(np.isnan(sp), math.inf, sp), axis=0)  # over the cases
         out["sizing_critical_speed"][k] = np.where(np.isposinf(lowest), math.nan, lowest)  # -inf kept
-        smin = st.min_scruton(st.scruton(pk)[1])[0]
+        smin = st.min_scruton(st.scruton(pk)[1])
         out["sizing_min_scruton"][k] = smin
         grid.append((st.galloping_ok(sp), smin >= design.scruton_min, sp))
     feasible = [g and s for g, s, _ in grid]
@@ -342,7 +339,7 @@ def _solve(bridge: Bridge, i: int) -> dict:
         if not lo < mid < hi:
             mid = math.sqrt(lo * hi)
         pm = st.sized(a, mid)
-        s_ok = st.min_scruton(st.scruton(pm)[1])[0] >= design.scruton_min
+        s_ok = st.min_scruton(st.scruton(pm)[1]) >= design.scruton_min
         g_ok = st.galloping_ok(st.speeds(pm, order=order, stop_below=design.wind_speed))
         steps += 1
         if g_ok and s_ok:
