@@ -18,23 +18,25 @@ def _subset(b, n):
     return dataclasses.replace(b, stays=b.stays[::k][:n])
 
 
-def bench_bridge(quick, cluster_factory, peak_rss):
-    """--quick: a 2-stay, 2-yaw, 2-coefficient bridge on the benchmark's own clusters (no time
-    is asserted; it checks the code runs); else the full example (module docstring)."""
+def bench_bridge(size, clusters, peak_rss):
+    """`size` "full": the example (module docstring) end to end on a cluster of its own;
+    "quick" and "smoke": a 2-stay, 2-yaw, 2-coefficient bridge on the benchmark's clusters (no
+    time is asserted; it checks the code runs), smoke with fewer and cheaper stays."""
     from gallopkit.bridges import load_bridge, run_bridge
 
+    small_run = size != "full"
     out = {}
     small = ["design.yaw.count=2", "design.coefficients.count=2", "design.coefficients.rtol=0.3",
-             "analysis.n_modes=2", "design.scruton_modes=2"] if quick else []
+             "analysis.n_modes=2", "design.scruton_modes=2"] if small_run else []
     b = load_bridge(EXAMPLE, small)
-    if quick:
+    if small_run:
         b = _subset(b, 2)
-    sub = _subset(b, 2 if quick else 16)
+    sub = _subset(b, {"full": 16, "quick": 2, "smoke": 2}[size])
     cheap = ["design.yaw.count=2", "design.coefficients.count=2", "analysis.n_modes=2", "design.scruton_modes=2",
              "analysis.modal_method=asymptotic"]
     times, mem = {}, {}
     for w in (1, 2):
-        cluster, client = cluster_factory(w)
+        cluster, client = clusters(w)
         try:
             # throughput on the same stays, cluster start-up and the workers' imports excluded
             run_bridge(_subset(b, 1), scheduler=cluster.scheduler_address)
@@ -43,7 +45,7 @@ def bench_bridge(quick, cluster_factory, peak_rss):
             times[w] = time.perf_counter() - t0
             if w == 1:
                 continue
-            if quick:  # the example on this cluster (the full run makes its own, below)
+            if small_run:  # the example on this cluster (the full run makes its own, below)
                 with tempfile.TemporaryDirectory() as tmp:
                     t0 = time.perf_counter()
                     ds = run_bridge(b, scheduler=cluster.scheduler_address, output=Path(tmp) / "bridge.nc")
@@ -53,7 +55,7 @@ def bench_bridge(quick, cluster_factory, peak_rss):
             with tempfile.TemporaryDirectory() as tmp:
                 run_bridge(_subset(load_bridge(EXAMPLE, cheap), 4), scheduler=cluster.scheduler_address,
                            output=Path(tmp) / "warm.nc")
-                for per_side in ((3, 6) if quick else (25, 100)):
+                for per_side in {"full": (25, 100), "quick": (3, 6), "smoke": (1, 2)}[size]:
                     big = load_bridge(EXAMPLE, [*cheap, f"bridge.geometry.stays_per_side={per_side}",
                                                 "bridge.geometry.main_spacing=2.4", "bridge.geometry.side_spacing=2.0"])
                     with peak_rss() as m:
@@ -62,9 +64,8 @@ def bench_bridge(quick, cluster_factory, peak_rss):
                     mem[str(len(big.stays))] = {"client_peak_growth_mb": m.growth_mb,
                                                 "time_s": time.perf_counter() - t0}
         finally:
-            client.close()
-            cluster.close()
-    if not quick:  # end to end on 2 workers: cluster start-up included, the file written
+            clusters.release(cluster, client)
+    if not small_run:  # end to end on 2 workers: cluster start-up included, the file written
         with tempfile.TemporaryDirectory() as tmp:
             t0 = time.perf_counter()
             ds = run_bridge(b, workers=2, output=Path(tmp) / "bridge.nc")
@@ -74,7 +75,7 @@ def bench_bridge(quick, cluster_factory, peak_rss):
         "stays": len(b.stays), "yaws": int(b.yaws.size), "coefficients": b.design.coefficients.count,
         "n_modes": int(b.study["analysis"]["n_modes"]), "modal_method": b.study["analysis"]["modal_method"],
         "grid_critical_speeds": n_points, "bisection_steps": int(ds.bisection_steps.sum()),
-        "time_s_2_workers": t_end, "cluster_start_included": not quick,
+        "time_s_2_workers": t_end, "cluster_start_included": not small_run,
         "failed_stays": int((ds.status != 0).sum()), "meet_design_as_installed": int((ds.meets_design == 1).sum()),
         "sized": int(ds.required_coefficient.notnull().sum()),
     }

@@ -1,6 +1,6 @@
 """gallopkit benchmarks: every figure is a ratio or a time measured within one run.
 
-    python benchmarks/run.py [--quick] [--json]
+    python benchmarks/run.py [--quick | --smoke] [--json]
 
 - critical speed against the bare eigenvalue solves it needs (target <= 3x);
 - search: the bordered Hopf Newton against the march and Brent's method on the same points,
@@ -22,8 +22,11 @@
   coefficients, exact modes, N = 10) end to end on 2 workers (target < 2 min on 2 cores), its
   throughput on 1 and 2 workers, and the client's peak memory as the bridge grows (flat).
 
---quick shrinks every size so that CI runs it in well under a minute; it asserts nothing
-about time (these machines are shared and noisy). Times are best-of-repeats.
+Sizes: the default is the real one (`make bench`); --quick shrinks every grid (about a minute);
+--smoke runs every section on tiny grids, the cluster sections on one local cluster that the
+whole run shares (scaled from 1 to 2 workers for the throughput), so that the test suite runs
+all of it in seconds (tests/test_benchmarks.py). No size asserts anything about time (these
+machines are shared and noisy). Times are best-of-repeats.
 """
 from __future__ import annotations
 
@@ -50,6 +53,15 @@ from bridge_bench import bench_bridge  # noqa: E402
 PAPER = ROOT / "params" / "paper.yaml"
 
 
+#: The sizes of a run: the real one (``make bench``), a shrunk one and the test suite's.
+SIZES = ("full", "quick", "smoke")
+
+
+def pick(size, full, quick, smoke):
+    """The value of a benchmark size for `size` (one of :data:`SIZES`)."""
+    return {"full": full, "quick": quick, "smoke": smoke}[size]
+
+
 def best(fn, repeat):
     out = None
     t = np.inf
@@ -60,9 +72,9 @@ def best(fn, repeat):
     return t, out
 
 
-def bench_critical_vs_solves(quick):
+def bench_critical_vs_solves(size):
     """Whole critical-speed solve (assembly included) over the bare eigvals solves it makes."""
-    rep = 3 if quick else 15
+    rep = pick(size, 15, 3, 1)
     out = {}
     for method in ("asymptotic", "exact"):
         p = gallopkit.load_params(PAPER, [f"analysis.modal_method={method}"])
@@ -82,15 +94,15 @@ def bench_critical_vs_solves(quick):
     return out
 
 
-def bench_fig5(quick):
+def bench_fig5(size):
     p = gallopkit.load_params(PAPER)
     critical_wind_speed(p, "1.i")  # imports and caches warm
     cases = ("1.i", "1.ii", "1.i.r", "1.ii.r")
-    t, res = best(lambda: [critical_wind_speed(p, c).speed for c in cases], 3 if quick else 20)
+    t, res = best(lambda: [critical_wind_speed(p, c).speed for c in cases], pick(size, 20, 3, 1))
     return {"four_critical_speeds_s": t, "speeds": dict(zip(cases, res))}
 
 
-def bench_modal_vs_fe(quick):
+def bench_modal_vs_fe(size):
     """Time of the exact modal `full` solve and of the coarsest FE mesh within 0.1 % of it."""
     from gallopkit.fe import critical_wind_speed_fe
 
@@ -114,13 +126,13 @@ def bench_modal_vs_fe(quick):
     }
 
 
-def _search_points(n_modes, quick):
+def _search_points(n_modes, size):
     """(params, case) of the comparison: the paper's cases over yaws and coefficients, exact
     modes; with 0.5 % inherent damping from N = 20 (without it a mode with a node near the
     damper gallops from zero wind, README)."""
-    cases = ("1.i", "full") if quick else ("1.i", "1.ii", "1.i.r", "1.ii.r", "full")
-    spread = [(90, "optimal"), (60, "2e5")] if quick else [(y, c) for y in (90, 60, 120, 30) for c in
-                                                            ("optimal", "2e5", "6e5")]
+    cases = pick(size, ("1.i", "1.ii", "1.i.r", "1.ii.r", "full"), ("1.i", "full"), ("1.i", "full"))
+    spread = pick(size, [(y, c) for y in (90, 60, 120, 30) for c in ("optimal", "2e5", "6e5")],
+                  [(90, "optimal"), (60, "2e5")], [(60, "2e5")])
     zs = 0.005 if n_modes >= 20 else 0.0
     out = []
     for yaw, c in spread:
@@ -131,25 +143,25 @@ def _search_points(n_modes, quick):
     return out
 
 
-def _sweep_points(N, quick):
+def _sweep_points(N, size):
     """A damper-coefficient sweep of the paper's cable with exact modes (case full, 0.5 %
     inherent damping at N = 40, as _search_points), the points in sweep order."""
     extra = ["cable.structural_damping_ratio=0.005"] if N == 40 else []
     base = gallopkit.load_params(PAPER, ["analysis.modal_method=exact", f"analysis.n_modes={N}", *extra])
-    coefs = np.geomspace(3e4, 1.5e6, 6 if quick else 40)
+    coefs = np.geomspace(3e4, 1.5e6, pick(size, 40, 6, 3))
     return [(with_overrides(base, {"dampers.0.coefficient": float(c)}), "full") for c in coefs]
 
 
-def bench_search(quick):
+def bench_search(size):
     """The bordered Hopf Newton (docs/theory.md (H1)-(H5)) against the march and Brent's
     method on the same points (systems assembled once), the critical speed against three bare
     eigenvalue solves, and roots carried along a coefficient sweep (gallopkit.modes.carry_roots)."""
     from gallopkit.modes import band_wavenumbers, carry_roots
 
-    rep = 1 if quick else 3
+    rep = pick(size, 3, 1, 1)
     out = {}
     for N in (10, 40):
-        pts = [(p, case, assemble(p, case)) for p, case in _search_points(N, quick)]
+        pts = [(p, case, assemble(p, case)) for p, case in _search_points(N, size)]
         t = {}
         res = {}
         for kind in ("hopf", "march"):
@@ -173,7 +185,7 @@ def bench_search(quick):
     # (Hopf Newton, roots carried from the neighbouring point) against the march with the
     # roots computed afresh, as every point cost before, on the same points
     for N in (10, 40):
-        sweep_pts = _sweep_points(N, quick)
+        sweep_pts = _sweep_points(N, size)
 
         def new():
             with carry_roots():
@@ -194,13 +206,13 @@ def bench_search(quick):
     # one critical speed (case full, N = 10, given its system) against 3 bare eigvals of its size
     p = gallopkit.load_params(PAPER, ["analysis.modal_method=exact"])
     sysm = assemble(p, "full")
-    t_cr, r = best(lambda: critical_wind_speed(p, "full", system=sysm), 5 if quick else 30)
+    t_cr, r = best(lambda: critical_wind_speed(p, "full", system=sysm), pick(size, 30, 5, 2))
     S = sysm.matrix(r.speed)
-    t_eig, _ = best(lambda: np.linalg.eigvals(S), 20 if quick else 200)
+    t_eig, _ = best(lambda: np.linalg.eigvals(S), pick(size, 200, 20, 5))
     out["critical_vs_3_eigvals"] = {"critical_s": t_cr, "eigen_solves": r.evaluations,
                                     "three_eigvals_s": 3 * t_eig, "ratio": t_cr / (3 * t_eig)}
     # roots along a coefficient sweep through eta = 2, cold and carried
-    etas = np.linspace(0.2, 6.0, 20 if quick else 200)
+    etas = np.linspace(0.2, 6.0, pick(size, 200, 20, 8))
     t_cold, cold = best(lambda: [band_wavenumbers(0.08, e, 10) for e in etas], rep)
 
     def warm():
@@ -244,34 +256,68 @@ class PeakRSS:
         return (self.peak - self.base) / 2**20
 
 
-def _cluster(n):
-    from distributed import Client
+class Clusters:
+    """The local clusters of a run: a new one for every request at the real sizes, or one
+    cluster shared by the whole run (smoke), scaled to the workers asked for."""
 
-    from gallopkit.sweep import local_cluster
+    def __init__(self, shared: bool):
+        self.shared = shared
+        self._one = None
 
-    cluster = local_cluster(n)  # the cluster a sweep makes for itself
-    return cluster, Client(cluster)
+    def __call__(self, n):
+        """A started (cluster, client) with `n` workers; close with :meth:`release`."""
+        from distributed import Client
+
+        from gallopkit.sweep import local_cluster
+
+        if not self.shared:
+            cluster = local_cluster(n)  # the cluster a sweep makes for itself
+            return cluster, Client(cluster)
+        if self._one is None:
+            cluster = local_cluster(n)
+            self._one = (cluster, Client(cluster))
+        cluster, client = self._one
+        if len(cluster.workers) != n:
+            cluster.scale(n)
+            client.wait_for_workers(n)
+            while len(client.scheduler_info()["workers"]) != n:  # scaled down: until the others left
+                time.sleep(0.05)
+        return self._one
+
+    def release(self, cluster, client):
+        if not self.shared:
+            client.close()
+            cluster.close()
+
+    def close(self):
+        if self._one is not None:
+            cluster, client = self._one
+            self._one = None
+            client.close()
+            try:
+                cluster.close()
+            except KeyError:  # distributed's status watcher on a scaled-down LocalCluster; the workers are gone
+                pass
 
 
-def bench_sweeps(quick):
+def bench_sweeps(size, clusters):
     from gallopkit.sweep import sweep
 
     out = {}
     # throughput with 1 and 2 workers on the same grid (cluster start-up excluded)
     p = gallopkit.load_params(PAPER, ["analysis.modal_method=exact"])
-    n = 8 if quick else 24
+    n = pick(size, 24, 8, 3)
     vary = {"dampers.0.position": np.linspace(0.02, 0.12, n), "dampers.0.coefficient": np.linspace(1e5, 1e6, n)}
     times = {}
     for w in (1, 2):
-        cluster, client = _cluster(w)
+        cluster, client = clusters(w)
         try:
             sweep(p, {"dampers.0.position": [0.05, 0.06]}, scheduler=cluster.scheduler_address, progress=False)
             t0 = time.perf_counter()
             sweep(p, vary, scheduler=cluster.scheduler_address, progress=False)
             times[w] = time.perf_counter() - t0
         finally:
-            client.close()
-            cluster.close()
+            clusters.release(cluster, client)
     out["throughput"] = {
         "points": n * n,
         "points_per_s_1_worker": n * n / times[1],
@@ -280,42 +326,43 @@ def bench_sweeps(quick):
     }
     # peak client memory as the sweep grows, streamed to disk (cheap points: 1 mode, 1.ii)
     cheap = gallopkit.load_params(PAPER, ["analysis.n_modes=1"])
-    sizes = (10**3, 10**4) if quick else (10**4, 10**5)
+    sizes = pick(size, (10**4, 10**5), (10**3, 10**4), (100, 400))
     mem = {}
-    cluster, client = _cluster(2)
+    cluster, client = clusters(2)
     try:
         with tempfile.TemporaryDirectory() as tmp:
             # a first small sweep pays the one-time imports and caches of the client
             sweep(cheap, {"dampers.0.position": np.linspace(0.02, 0.12, 50)}, case="1.ii",
                   scheduler=cluster.scheduler_address, progress=False, output=Path(tmp) / "warm.nc").close()
-            for size in sizes:
-                k = int(round(size**0.5))
-                v = {"dampers.0.position": np.linspace(0.02, 0.12, k), "dampers.0.coefficient": np.linspace(1e5, 1e6, size // k)}
+            for npts in sizes:
+                k = int(round(npts**0.5))
+                v = {"dampers.0.position": np.linspace(0.02, 0.12, k), "dampers.0.coefficient": np.linspace(1e5, 1e6, npts // k)}
                 with PeakRSS() as m:
                     t0 = time.perf_counter()
                     ds = sweep(cheap, v, case="1.ii", scheduler=cluster.scheduler_address, progress=False,
-                               output=Path(tmp) / f"m{size}.nc")
+                               output=Path(tmp) / f"m{npts}.nc")
                     ds.close()
-                mem[str(size)] = {"client_peak_growth_mb": m.growth_mb, "time_s": time.perf_counter() - t0,
-                                  "points": k * (size // k)}
+                mem[str(npts)] = {"client_peak_growth_mb": m.growth_mb, "time_s": time.perf_counter() - t0,
+                                  "points": k * (npts // k)}
     finally:
-        client.close()
-        cluster.close()
+        clusters.release(cluster, client)
     out["memory"] = mem
-    # the design-map target: 100 x 100 exact-mode critical speeds, N = 10, case 1.i
-    k = 10 if quick else 100
+    # the design-map target: 100 x 100 exact-mode critical speeds, N = 10, case 1.i (a cluster of its
+    # own, its start included; on the shared cluster when smoke)
+    k = pick(size, 100, 10, 4)
     v = {"dampers.0.position": np.linspace(0.01, 0.2, k), "dampers.0.coefficient": np.linspace(5e4, 2e6, k)}
+    where = {"scheduler": clusters(2)[0].scheduler_address} if clusters.shared else {"workers": 2}
     t0 = time.perf_counter()
     with tempfile.TemporaryDirectory() as tmp:
-        ds = sweep(p, v, case="1.i", workers=2, progress=False, output=Path(tmp) / "map.nc")
+        ds = sweep(p, v, case="1.i", progress=False, output=Path(tmp) / "map.nc", **where)
         n_stable = int(ds.critical_wind_speed.isnull().sum())
         ds.close()
-    out["design_map"] = {"grid": [k, k], "time_s_with_cluster_start": time.perf_counter() - t0,
-                         "stable_points": n_stable}
+    out["design_map"] = {"grid": [k, k], "time_s": time.perf_counter() - t0,
+                         "cluster_start_included": not clusters.shared, "stable_points": n_stable}
     return out
 
 
-def bench_devices(quick):
+def bench_devices(size):
     """Exact modes with real devices, N = 10 a plane: times and ratios within this run."""
     import numpy as np
 
@@ -323,7 +370,7 @@ def bench_devices(quick):
     from gallopkit.devicemodes import device_modes
     from gallopkit.modes import damper_modes
 
-    rep = 2 if quick else 5
+    rep = pick(size, 5, 2, 1)
     T, m, L = 3.69e6, 98.6, 215.11
     c = 75894.8
     Y = np.array([[0.0, 1.0]])
@@ -342,15 +389,15 @@ def bench_devices(quick):
             "maximise_evaluations": r.evaluations}
 
 
-def bench_fe_modes(quick):
+def bench_fe_modes(size):
     """FE modes against exact modes for one critical speed, and the FE mode solve's scaling."""
     from gallopkit.femodes import fe_frames
 
-    rep = 1 if quick else 7
+    rep = pick(size, 7, 1, 1)
     out = {}
     exact = gallopkit.load_params(PAPER, ["analysis.modal_method=exact"])
     fe = gallopkit.load_params(PAPER, ["analysis.modal_method=fe"])
-    for case in ("1.i",) if quick else ("1.i", "full"):
+    for case in pick(size, ("1.i", "full"), ("1.i",), ("1.i",)):
         t_ex, r_ex = best(lambda: critical_wind_speed(exact, case), rep)
         t_fe, r_fe = best(lambda: critical_wind_speed(fe, case, estimate=False), rep)
         t_est, r_est = best(lambda: critical_wind_speed(fe, case), rep)
@@ -359,7 +406,7 @@ def bench_fe_modes(quick):
                      "relative_difference": abs(r_fe.speed - r_ex.speed) / r_ex.speed,
                      "fe_error_estimate_relative": r_est.error_estimate / r_est.speed}
     scaling = {}
-    counts = (100, 1000) if quick else (100, 1000, 10_000)
+    counts = pick(size, (100, 1000, 10_000), (100, 1000), (100, 1000))
     for kind, over in (("string", []), ("beam", ["cable.bending_stiffness=2e6", "cable.axial_stiffness=2.2e9"])):
         p = gallopkit.load_params(PAPER, ["analysis.modal_method=fe", *over])
         rows = []
@@ -375,17 +422,25 @@ def bench_fe_modes(quick):
 
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--quick", action="store_true", help="small sizes, for CI")
+    g = ap.add_mutually_exclusive_group()
+    g.add_argument("--quick", action="store_true", help="shrunk grids (about a minute)")
+    g.add_argument("--smoke", action="store_true", help="tiny grids on one shared cluster, for the test suite")
     ap.add_argument("--json", action="store_true", help="print one JSON object only")
     args = ap.parse_args(argv)
-    res = {"gallopkit_version": gallopkit.__version__, "quick": args.quick}
+    size = "smoke" if args.smoke else "quick" if args.quick else "full"
+    res = {"gallopkit_version": gallopkit.__version__, "size": size}
+    clusters = Clusters(shared=size == "smoke")
     steps = [("critical_vs_solves", bench_critical_vs_solves), ("search", bench_search), ("fig5", bench_fig5),
              ("modal_vs_fe", bench_modal_vs_fe), ("devices", bench_devices), ("fe_modes", bench_fe_modes),
-             ("sweeps", bench_sweeps), ("bridge", lambda q: bench_bridge(q, _cluster, PeakRSS))]
-    for name, fn in steps:
-        if not args.json:
-            print(f"... {name}", file=sys.stderr, flush=True)
-        res[name] = fn(args.quick)
+             ("sweeps", lambda z: bench_sweeps(z, clusters)),
+             ("bridge", lambda z: bench_bridge(z, clusters, PeakRSS))]
+    try:
+        for name, fn in steps:
+            if not args.json:
+                print(f"... {name}", file=sys.stderr, flush=True)
+            res[name] = fn(size)
+    finally:
+        clusters.close()
     if args.json:
         print(json.dumps(res))
     else:

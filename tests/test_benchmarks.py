@@ -1,4 +1,5 @@
-"""The benchmark runs in its quick form (CI); it asserts nothing about time."""
+"""The benchmark runs every section at its smoke size (tiny grids, one shared cluster); it asserts
+nothing about time."""
 import json
 import math
 import subprocess
@@ -8,10 +9,11 @@ from conftest import ROOT
 
 
 def test_benchmark_quick_json():
-    r = subprocess.run([sys.executable, str(ROOT / "benchmarks" / "run.py"), "--quick", "--json"],
+    r = subprocess.run([sys.executable, str(ROOT / "benchmarks" / "run.py"), "--smoke", "--json"],
                        capture_output=True, text=True, timeout=600)
     assert r.returncode == 0, r.stderr
     res = json.loads(r.stdout)  # a single JSON object and nothing else
+    assert res["size"] == "smoke"
     for method in ("asymptotic", "exact"):
         c = res["critical_vs_solves"][method]
         assert c["eigenvalue_solves"] > 0 and math.isfinite(c["ratio_with_assembly"])
@@ -32,7 +34,7 @@ def test_benchmark_quick_json():
     assert [r["elements"] for r in fm["scaling"]["beam"]["rows"]] == [100, 1000]
     sw = res["sweeps"]
     assert sw["throughput"]["points"] > 0 and math.isfinite(sw["throughput"]["speedup_2_over_1"])
-    assert len(sw["memory"]) == 2 and sw["design_map"]["grid"] == [10, 10]
+    assert len(sw["memory"]) == 2 and sw["design_map"]["grid"] == [4, 4]
     br = res["bridge"]
     assert br["example"]["stays"] == 2 and br["example"]["failed_stays"] == 0
     assert math.isfinite(br["throughput"]["speedup_2_over_1"]) and len(br["memory"]) == 2
