@@ -152,9 +152,10 @@ def test_against_discretised_string(a, eta):
     """Reference: a discretised string of 600 elements (tests/reference.py), first 30 modes
     and the non-oscillatory one; fourth-order mass makes its error ~1e-5 at mode 30."""
     md = modes(a, eta, 30)
-    lam_fe = reference.string_eigenvalues(L, T, M, a, eta * SQTM, 600)
+    lam_fe = reference.string_eigenvalues(L, T, M, a, eta * SQTM, 600, count=75)
     osc = np.sort_complex(lam_fe[lam_fe.imag > 1e-9])
     osc = osc[np.argsort(osc.imag)][:30]
+    assert np.abs(lam_fe).max() > 1.05 * np.abs(osc).max(), "the 30 modes lie well inside the circle solved"
     np.testing.assert_allclose(md.eigenvalue[md.oscillatory], osc, rtol=2e-4)
     real_fe = lam_fe[np.abs(lam_fe.imag) <= 1e-9].real
     if eta > 2:
