@@ -1,5 +1,6 @@
 # gallopkit: `make results` regenerates every artefact in results/, `make test` runs the checks
-# (ruff, the documentation site with warnings as errors, pytest), `make docs` builds the site.
+# (ruff, then pytest, whose suite builds the documentation site with warnings as errors beside the
+# other tests: tests/test_docs.py), `make docs` builds the site.
 # Both create the virtual environment they need (.venv) from pyproject.toml.
 PYTHON ?= $(shell command -v python3.11 || command -v python3)
 VENV   := .venv
@@ -23,8 +24,9 @@ venv: $(STAMP)
 results: $(STAMP)
 	$(BIN)/gallopkit run
 
-test: lint docs
-	$(BIN)/python -m pytest -n 2 --dist loadgroup
+# the 25 slowest tests are printed, so that the suite's growth shows in every CI log
+test: lint
+	$(BIN)/python -m pytest -n 2 --dist loadgroup --durations=25
 
 lint: $(STAMP)
 	$(BIN)/ruff check .

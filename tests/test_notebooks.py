@@ -1,7 +1,11 @@
-"""The workbook's notebooks: sources checked, and each executed with its quick parameters.
+"""The workbook's notebooks: sources checked, and each executed with its quick parameters (a
+smoke set, :data:`SMOKE`, where the quick one is expensive).
 
-Every notebook runs once (papermill, the project's kernel, a temporary folder) and the tests
-read what it wrote: its artefacts, and the key numbers of its ``summary.json`` and tables.
+Every notebook runs once a session (papermill, the project's kernel, a temporary folder; the
+tests of one notebook share an xdist group, so they run on one process) and the tests read
+what it wrote: its artefacts, and the key numbers of its ``summary.json`` and tables. The
+physics behind those numbers is asserted in-process on small cases (tests/test_studies.py and
+the library's own tests); here, that the notebook runs and reports it.
 Reference numbers and where they come from:
 
 - Fig. 5 critical speeds, the paper (Application section): 70, 80, 73, 85 m/s, within
@@ -68,6 +72,18 @@ def test_source_opens_with_the_citation(path):
 
 # ---------------------------------------------------------------------------------------
 # Execution
+#: Notebook parameters of the test runs beyond ``quick``, where the quick run is expensive
+#: (what they leave out is asserted in-process: tests/test_studies.py).
+SMOKE = {
+    "damper_hardware": {"retune": False},  # the re-tuning (maximise) per value: test_studies
+}
+
+
+def on_its_notebook(name: str):
+    """The xdist group of notebook `name`: its tests run on one process, after one execution."""
+    return pytest.mark.xdist_group(f"notebook-{name}")
+
+
 @pytest.fixture(scope="module")
 def executed(tmp_path_factory):
     """name -> folder of the notebook's quick run (each notebook runs once)."""
@@ -76,7 +92,8 @@ def executed(tmp_path_factory):
     def get(name):
         if name not in done:
             out = tmp_path_factory.mktemp(name)
-            pipeline.execute_notebook(NB_DIR / f"{name}.ipynb", out, params_file=PAPER, quick=True)
+            pipeline.execute_notebook(NB_DIR / f"{name}.ipynb", out, params_file=PAPER, quick=True,
+                                      **SMOKE.get(name, {}))
             done[name] = out
         return done[name]
 
@@ -87,7 +104,7 @@ def _summary(folder: Path) -> dict:
     return json.loads((folder / "summary.json").read_text())
 
 
-@pytest.mark.parametrize("name", NAMES)
+@pytest.mark.parametrize("name", [pytest.param(n, marks=on_its_notebook(n)) for n in NAMES])
 def test_notebook_writes_its_artefacts(executed, name):
     out = executed(name)
     s = _summary(out)
@@ -111,6 +128,7 @@ def test_notebook_writes_its_artefacts(executed, name):
     assert attrs["study"] == name and "gallopkit_version" in attrs and "cable:" in attrs["params"]
 
 
+@on_its_notebook("fig2_mode_shapes")
 def test_fig2_damping_and_jump_condition(executed):
     out = executed("fig2_mode_shapes")
     numbers = _summary(out)["numbers"]
@@ -124,6 +142,7 @@ def test_fig2_damping_and_jump_condition(executed):
     np.testing.assert_allclose(ds.shape.values[:, :, k], 1.0, atol=1e-12)  # unity at the damper
 
 
+@on_its_notebook("fig3_eigenvalues")
 def test_fig3_only_the_first_across_wind_mode_gallops(executed):
     out = executed("fig3_eigenvalues")
     s = _summary(out)
@@ -135,6 +154,7 @@ def test_fig3_only_the_first_across_wind_mode_gallops(executed):
     assert set(t.plane_at_zero_wind[t.system_mode % 2 == 0]) == {"y"}
 
 
+@on_its_notebook("fig4_damper_and_coupling")
 def test_fig4_damper_and_coupling(executed):
     out = executed("fig4_damper_and_coupling")
     n = _summary(out)["numbers"]
@@ -147,6 +167,7 @@ def test_fig4_damper_and_coupling(executed):
     assert (slopes.max_relative_deviation_from_line < 1e-9).all()
 
 
+@on_its_notebook("fig5_complex_modes")
 @pytest.mark.parametrize("case", list(FIG5))
 def test_fig5_critical_speeds_against_the_paper(executed, case):
     out = executed("fig5_complex_modes")
@@ -164,6 +185,7 @@ def _coupling_helps_by_hand(cd, cl, dcd, dcl):
     return c_xy / 2 > cd + dcl  # less negative: slower growth, higher critical speed
 
 
+@on_its_notebook("aero_coefficients")
 def test_aero_coefficients_decide_plane_coupling(executed):
     out = executed("aero_coefficients")
     t = read_table(out / "coefficient_sets.csv").set_index("coefficient_set")
@@ -181,6 +203,7 @@ def test_aero_coefficients_decide_plane_coupling(executed):
                                                                                          rel=FIG5_TOLERANCE)
 
 
+@on_its_notebook("exact_vs_asymptotic")
 def test_exact_vs_asymptotic_at_the_paper_damper(executed):
     n = _summary(executed("exact_vs_asymptotic"))["numbers"]
     for method, ref in THEORY_DAMPING.items():
@@ -189,6 +212,7 @@ def test_exact_vs_asymptotic_at_the_paper_damper(executed):
     assert n["exact"]["critical_wind_speed"]["1.i"] > 1.1 * n["asymptotic"]["critical_wind_speed"]["1.i"]
 
 
+@on_its_notebook("mode_convergence")
 def test_mode_convergence_against_fe(executed):
     out = executed("mode_convergence")
     ds = open_dataset(out / "mode_convergence.nc")
@@ -208,6 +232,7 @@ def test_mode_convergence_against_fe(executed):
     assert "node at the damper" in findings
 
 
+@on_its_notebook("damper_design_map")
 def test_damper_design_map_holds_the_paper_damper(executed):
     out = executed("damper_design_map")
     ds = open_dataset(out / "damper_design_map.nc")
@@ -219,6 +244,7 @@ def test_damper_design_map_holds_the_paper_damper(executed):
     assert len(t) == ds.critical_wind_speed.size
 
 
+@on_its_notebook("explorer")
 def test_explorer_runs_headless_and_follows_the_sliders(executed):
     out = executed("explorer")
     n = _summary(out)["numbers"]
@@ -239,6 +265,7 @@ def test_explorer_runs_headless_and_follows_the_sliders(executed):
     assert "widgets" not in nb.metadata and pipeline.WIDGET_PLACEHOLDER in text
 
 
+@on_its_notebook("damper_hardware")
 def test_damper_hardware_against_the_ideal_dashpot(executed):
     out = executed("damper_hardware")
     s = _summary(out)
@@ -257,6 +284,7 @@ def test_damper_hardware_against_the_ideal_dashpot(executed):
     assert len(s["findings"]) == 5
 
 
+@on_its_notebook("real_cables")
 def test_real_cables_against_the_taut_string(executed):
     out = executed("real_cables")
     s = _summary(out)
@@ -290,6 +318,7 @@ def test_real_cables_against_the_taut_string(executed):
 
 
 
+@on_its_notebook("wind_direction")
 def test_wind_direction_against_the_papers_wind(executed, tmp_path):
     from gallopkit import load_params
     from gallopkit.params import with_overrides
@@ -329,6 +358,7 @@ def test_wind_direction_against_the_papers_wind(executed, tmp_path):
     nb = nbformat.read(out / "wind_direction.ipynb", as_version=4)
     assert any("only a measured table" in c.source for c in nb.cells if c.cell_type == "markdown")
 
+@on_its_notebook("dry_galloping")
 def test_dry_galloping_outputs(executed, tmp_path):
     from gallopkit import criteria, load_params
     from gallopkit.params import with_overrides
@@ -379,6 +409,7 @@ def test_dry_galloping_outputs(executed, tmp_path):
     assert any("unverified" in c.source.lower() for c in nb.cells if c.cell_type == "markdown")
 
 
+@on_its_notebook("bridge")
 def test_bridge_outputs(executed):
     out = executed("bridge")
     s = _summary(out)

@@ -159,6 +159,27 @@ def test_findings_of_another_cable_say_nothing_of_the_paper(another_cable, paper
 
 
 # ---------------------------------------------------------------------------------------
+# Damper hardware: the re-tuned coefficient (the notebook's test run leaves it out, SMOKE)
+def test_hardware_retuning_is_the_maximum_of_the_real_device(paper):
+    """Reference: gallopkit.tuning.maximise on the same device (the c that maximises the damping
+    of mode 1, exact modes) and critical_wind_speed with it; re-tuning a stiff spring recovers
+    damping the installed c does not reach."""
+    from gallopkit.params import with_overrides
+    from gallopkit.tuning import maximise
+
+    ds = workbook.hardware_sweep(paper, "stiffness", values=[0.5], retune=True)
+    p = with_overrides(paper, {"dampers.0.stiffness": 0.5 * paper.cable.tension / (
+        paper.dampers[0].position * paper.cable.length), "analysis.modal_method": "exact"})
+    r = maximise(p, 0, 1, "exact")
+    assert float(ds.retuned_coefficient[0]) == r.coefficient
+    assert float(ds.retuned_damping_ratio[0]) == r.damping_ratio > float(ds.damping_ratio[0])
+    q = with_overrides(p, {"dampers.0.coefficient": r.coefficient})
+    assert float(ds.retuned_critical_wind_speed[0]) == critical_wind_speed(q, "full").speed
+    findings = workbook.hardware_findings({"stiffness": ds})
+    assert "Re-tuning c for mode 1 gives damping" in findings[0]
+
+
+# ---------------------------------------------------------------------------------------
 # Real cables: bending stiffness and sag against the taut string (FE modes)
 def test_real_cable_properties_are_derived_from_the_mass(paper):
     p = workbook.cable_properties(paper)
