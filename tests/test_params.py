@@ -1,6 +1,4 @@
 """Parameter files: loading, overrides and one clear message per invalid input."""
-import subprocess
-import sys
 
 import pytest
 import gallopkit
@@ -142,14 +140,19 @@ def test_log_profile_below_roughness_is_an_error(paper_path):
         (["modes", "PAPER", "--plane", "z"], "invalid choice"),
     ],
 )
-def test_cli_bad_input_exit_2_no_traceback(args, pattern):
+def test_cli_bad_input_exit_2_no_traceback(args, pattern, capsys):
+    """In process (the console script's process-level behaviour, one line and status 2 with no
+    traceback, is asserted once: tests/test_bad_input.py, test_subprocess_bad_input)."""
+    from gallopkit.cli import main
+
     args = [str(PAPER) if a == "PAPER" else a for a in args]
-    r = subprocess.run([sys.executable, "-m", "gallopkit", *args], capture_output=True, text=True)
-    assert r.returncode == 2
-    assert "Traceback" not in r.stderr
-    assert pattern in r.stderr
-    assert len(r.stderr.strip().splitlines()) == 1
-    assert r.stdout == ""
+    rc = main(args)
+    out, err = capsys.readouterr()
+    assert rc == 2
+    assert "Traceback" not in err
+    assert pattern in err
+    assert len(err.strip().splitlines()) == 1
+    assert out == ""
 
 
 # ---------------------------------------------------------------------------------------
