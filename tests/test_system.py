@@ -1,7 +1,5 @@
 """The galloping system (Eqs. 24-31): the paper's Figs. 3-5, closed forms, symmetry, datasets."""
 import json
-import subprocess
-import sys
 
 import numpy as np
 import pytest
@@ -212,24 +210,29 @@ def test_dataset_contract_and_round_trip(paper_ds, tmp_path):
     xr.testing.assert_identical(ds, back)
 
 
-def test_cli_critical_json(tmp_path):
-    r = subprocess.run([sys.executable, "-m", "gallopkit", "critical", str(PAPER), "--json"],
-                       capture_output=True, text=True, check=True)
-    out = json.loads(r.stdout)
+def _cli(capsys, *argv) -> str:
+    """What `gallopkit ARGV` prints, run in process (status 0 asserted)."""
+    from gallopkit.cli import main
+
+    rc = main([str(a) for a in argv])
+    out, err = capsys.readouterr()
+    assert rc == 0, err
+    return out
+
+
+def test_cli_critical_json(tmp_path, capsys):
+    out = json.loads(_cli(capsys, "critical", PAPER, "--json"))
     assert list(out) == ["1.i", "1.ii", "1.i.r", "1.ii.r", "2.ii", "2.iii"]
     for c, v in FIG5.items():
         assert out[c]["critical_wind_speed"] == pytest.approx(v, rel=0.015)
         assert {"critical_wind_speed", "mode", "plane", "frequency", "reduced_velocity", "searched_up_to"} <= set(out[c])
-    r = subprocess.run([sys.executable, "-m", "gallopkit", "eigenvalues", str(PAPER), "--case", "1.i",
-                        "-o", str(tmp_path / "x.nc")], capture_output=True, text=True, check=True)
+    _cli(capsys, "eigenvalues", PAPER, "--case", "1.i", "-o", tmp_path / "x.nc")
     assert float(gallopkit.open(tmp_path / "x.nc").critical_wind_speed.sel(case="1.i")) == pytest.approx(70.27, abs=0.01)
 
 
-def test_cli_modes_json_lists_30_and_the_real_mode():
-    r = subprocess.run([sys.executable, "-m", "gallopkit", "modes", str(PAPER), "--set", "analysis.modal_method=exact",
-                        "--set", "analysis.n_modes=30", "--plane", "y", "--json"], capture_output=True, text=True,
-                       check=True)
-    rows = json.loads(r.stdout)
+def test_cli_modes_json_lists_30_and_the_real_mode(capsys):
+    rows = json.loads(_cli(capsys, "modes", PAPER, "--set", "analysis.modal_method=exact", "--set", "analysis.n_modes=30",
+                           "--plane", "y", "--json"))
     assert [x["kind"] for x in rows].count("oscillatory") == 30
     assert [x["kind"] for x in rows].count("non-oscillatory") == 1
     assert [x["n"] for x in rows if x["kind"] == "oscillatory"] == list(range(1, 31))
@@ -248,11 +251,9 @@ def test_bad_wind_speed_input():
         gallopkit.eigenvalues(load(), cases=["9.z"])
 
 
-def test_cli_critical_fe_json():
+def test_cli_critical_fe_json(capsys):
     """`--solver fe`: the same keys plus elements and error_estimate; its case is `full`."""
-    r = subprocess.run([sys.executable, "-m", "gallopkit", "critical", str(PAPER), "--solver", "fe", "--json"],
-                       capture_output=True, text=True, check=True)
-    out = json.loads(r.stdout)
+    out = json.loads(_cli(capsys, "critical", PAPER, "--solver", "fe", "--json"))
     assert list(out) == ["full"]
     fe = out["full"]
     assert {"critical_wind_speed", "mode", "plane", "frequency", "reduced_velocity", "searched_up_to",
