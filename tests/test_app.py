@@ -143,6 +143,13 @@ def _speeds(pg) -> dict[str, tuple[float, str]]:
             for el in pg.query_selector_all(".gallopkit-speed")}
 
 
+#: The browser tests: one xdist group of their own (the Voila server and the page, module
+#: fixtures, started once), apart from the explorer tests' group (conftest's module-fixtures
+#: group would hold all four: one worker for both fixtures, one after the other).
+BROWSER = pytest.mark.xdist_group("voila")
+
+
+@BROWSER
 def test_page_shows_the_critical_speed_of_the_moved_slider(page):
     assert "Traceback" not in page.content()
     first = _speeds(page)
@@ -161,6 +168,7 @@ def test_page_shows_the_critical_speed_of_the_moved_slider(page):
     assert page.inner_text(".gallopkit-error").strip() == ""
 
 
+@BROWSER
 def test_bad_state_shows_an_error_line_and_the_next_good_state_clears_it(page):
     _set(page, "gallopkit-stiffness", f"{BAD_STIFFNESS:.0f}")
     error = page.inner_text(".gallopkit-error").strip()

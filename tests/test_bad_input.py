@@ -6,7 +6,6 @@ Each goes through the real entry point, :func:`gallopkit.cli.main`, in-process; 
 ``gallopkit`` as a subprocess. The Python API raises ParameterError for each class.
 """
 import re
-import subprocess
 import sys
 import textwrap
 from pathlib import Path
@@ -243,9 +242,12 @@ def test_utf8_bom_and_yaml12_text_are_fine(tmp_path):
 
 
 # ----------------------------------------------------------------------------------------
-# Real subprocesses (a handful: each costs an interpreter start)
+# The same bad input through the CLI's main (cheap), and one real process for what only a
+# process shows: the console script's exit status, its streams, no traceback at its end
 def _gallopkit(*args):
-    return subprocess.run([str(GALLOPKIT), *map(str, args)], capture_output=True, text=True, timeout=120)
+    from helpers_process import run
+
+    return run([GALLOPKIT, *args])
 
 
 @pytest.mark.parametrize(
@@ -258,32 +260,48 @@ def _gallopkit(*args):
     ],
     ids=["billion-laughs", "duplicate-key", "typo", "sweep-size"],
 )
-def test_subprocess_bad_input(args, pattern, tmp_path):
+def test_cli_bad_input(args, pattern, tmp_path, capsys):
     args = [tmp_path / a if a == "never.nc" else a for a in args]
-    r = _gallopkit(*args)
-    assert r.returncode == 2, r.stderr
-    assert r.stdout == ""
-    one_clean_line(r.stderr, pattern)
+    rc, out, err = run_main(capsys, args)
+    assert rc == 2, err
+    assert out == ""
+    one_clean_line(err, pattern)
     assert not (tmp_path / "never.nc").exists()
 
 
-def test_subprocess_binary_file(tmp_path):
+def test_cli_binary_file(tmp_path, capsys):
     p = _write(tmp_path, "x.yaml", bytes(range(256)))
-    r = _gallopkit("eigenvalues", p, "-o", tmp_path / "x.nc")
-    assert r.returncode == 2
-    one_clean_line(r.stderr, r"x\.yaml' is not UTF-8 text")
+    rc, out, err = run_main(capsys, ["eigenvalues", p, "-o", tmp_path / "x.nc"])
+    assert rc == 2
+    one_clean_line(err, r"x\.yaml' is not UTF-8 text")
+
+
+def test_subprocess_bad_input(tmp_path):
+    """The console script: status 2, nothing on stdout, one clean line on stderr (no
+    traceback, nothing at interpreter exit), no file written."""
+    r = _gallopkit("sweep", PAPER, "--vary", f"cable.tension=3e6:4e6:{10**9}", "-o", tmp_path / "never.nc")
+    assert r.returncode == 2, r.stderr
+    assert r.stdout == ""
+    one_clean_line(r.stderr, r"at most \d+ are allowed")
+    assert not (tmp_path / "never.nc").exists()
 
 
 def test_subprocess_ctrl_c_is_one_line_and_130(tmp_path):
-    """A real SIGINT while a subcommand runs: 'gallopkit: interrupted', status 130."""
+    """A real SIGINT while a subcommand runs: 'gallopkit: interrupted', status 130. The
+    signal is sent from inside the long computation (an event, not a timer), and the process
+    starts with SIGINT at its default (a shell running the suite in the background ignores it)."""
+    from helpers_process import run
+
     code = textwrap.dedent("""
-        import os, signal, sys, threading, time
+        import os, signal, sys, time
         import gallopkit.cli as cli
-        cli.load_params = lambda *a, **k: time.sleep(60)   # a long computation
-        threading.Timer(0.3, os.kill, (os.getpid(), signal.SIGINT)).start()
+        def computation(*a, **k):   # a long computation, interrupted once it runs
+            os.kill(os.getpid(), signal.SIGINT)
+            time.sleep(60)
+        cli.load_params = computation
         sys.exit(cli.main(["critical", sys.argv[1]]))
     """)
-    r = subprocess.run([sys.executable, "-c", code, str(PAPER)], capture_output=True, text=True, timeout=60)
+    r = run([sys.executable, "-c", code, PAPER], timeout=120)
     assert r.returncode == 130, r.stderr
     assert r.stderr == "gallopkit: interrupted\n"
 

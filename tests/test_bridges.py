@@ -8,9 +8,7 @@ import json
 import math
 import os
 import signal
-import subprocess
 import sys
-import time
 from pathlib import Path
 
 import numpy as np
@@ -224,27 +222,25 @@ def test_cli_summary_and_json(small, tmp_path, capsys):
     assert table.startswith("# source: test stays") and table.count("\n") == 5
 
 
-@pytest.mark.xdist_group("timing")  # a subprocess and a signal: with the other timing tests
-def test_resume_after_an_interrupt_gives_the_same_file(small, tmp_path):
+def test_resume_after_an_interrupt_gives_the_same_file(small, tmp_path, capsys):
+    """A real ``gallopkit bridge`` interrupted (SIGINT to its process group) once a stay is
+    done; the resume through the CLI's main in this process."""
+    from helpers_process import popen, until
+
     path, b, _ = small
     out = tmp_path / "run.nc"
-    cmd = [str(GALLOPKIT), "bridge", str(path), "--workers", "0", "--no-progress", "-o", str(out)]
-    proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
-                            start_new_session=True)
+    args = ["bridge", str(path), "--workers", "0", "--no-progress", "-o", str(out)]
+    proc = popen([GALLOPKIT, *args])
     partial = Path(f"{out}.partial")
-    deadline = time.monotonic() + 120
-    while not list(partial.glob("slab-*.npz")):
-        assert proc.poll() is None, proc.communicate()
-        assert time.monotonic() < deadline, "no stay finished"
-        time.sleep(0.02)
+    until(lambda: list(partial.glob("slab-*.npz")), proc, what="a stay to finish")
     os.killpg(proc.pid, signal.SIGINT)
-    _, err = proc.communicate(timeout=60)
+    _, err = proc.communicate(timeout=120)
     assert proc.returncode == 130 and err.strip().splitlines() == ["gallopkit: interrupted"], err
     done = len(list(partial.glob("slab-*.npz")))
     assert 1 <= done < 3 and not out.exists()
-    r = subprocess.run([*cmd, "--resume"], capture_output=True, text=True, timeout=120)
-    assert r.returncode == 0, r.stderr
-    assert f"resuming the bridge from {partial}: {done} of 3" in r.stderr
+    capsys.readouterr()
+    assert main([*args, "--resume"]) == 0
+    assert f"resuming the bridge from {partial}: {done} of 3" in capsys.readouterr().err
     ref = tmp_path / "ref.nc"
     run_bridge(b, output=ref, workers=0)
     assert out.read_bytes() == ref.read_bytes()

@@ -141,7 +141,20 @@ def test_save_removes_temporary_files_of_dead_processes_only(ds, tmp_path):
     assert live.exists() and other_host.exists() and unrelated.exists()
 
 
-def test_an_interrupt_waits_for_the_end_of_a_replace():
+@pytest.fixture
+def default_signals():
+    """SIGINT and SIGTERM at Python's defaults for the test (interruptible() takes over only
+    default handlers), whatever the suite started with: a shell running it in the background
+    ignores SIGINT. The handlers found are put back afterwards."""
+    before = {sig: signal.getsignal(sig) for sig in (signal.SIGINT, signal.SIGTERM)}
+    signal.signal(signal.SIGINT, signal.default_int_handler)
+    signal.signal(signal.SIGTERM, signal.SIG_DFL)
+    yield
+    for sig, handler in before.items():
+        signal.signal(sig, handler)
+
+
+def test_an_interrupt_waits_for_the_end_of_a_replace(default_signals):
     hit = []
     with pytest.raises(KeyboardInterrupt):
         with dataset.interruptible():
@@ -155,7 +168,7 @@ def test_an_interrupt_waits_for_the_end_of_a_replace():
     assert signal.getsignal(signal.SIGINT) is signal.default_int_handler, "handler restored"
 
 
-def test_sigterm_becomes_system_exit_143():
+def test_sigterm_becomes_system_exit_143(default_signals):
     with pytest.raises(SystemExit) as exc:
         with dataset.interruptible():
             os.kill(os.getpid(), signal.SIGTERM)
@@ -168,17 +181,23 @@ def test_sigterm_becomes_system_exit_143():
 
 # --- damaged bytes anywhere: refused or harmless, never different values, never a hang -----
 _FLIP_WORKER = r"""
-import sys, warnings
+import math, resource, signal, sys, warnings
 warnings.simplefilter("ignore")
 from gallopkit.dataset import FileIntegrityError, ForeignFileError, open_dataset
-src, tmp = sys.argv[1], sys.argv[2]
+src, tmp, cpu = sys.argv[1], sys.argv[2], int(sys.argv[3])
 original = open_dataset(src)
 data = open(src, "rb").read()
-for offset in map(int, sys.argv[3:]):
+_, hard = resource.getrlimit(resource.RLIMIT_CPU)
+for offset in map(int, sys.argv[4:]):
     b = bytearray(data)
     b[offset] ^= 0xFF
     with open(tmp, "wb") as fh:
         fh.write(b)
+    # a loop on open: SIGXCPU after `cpu` more CPU seconds; a wait that takes no CPU: SIGALRM
+    used = resource.getrusage(resource.RUSAGE_SELF)
+    soft = math.ceil(used.ru_utime + used.ru_stime) + cpu
+    resource.setrlimit(resource.RLIMIT_CPU, (soft, hard if hard == resource.RLIM_INFINITY else max(hard, soft)))
+    signal.alarm(120)
     print("start", offset, flush=True)
     try:
         back = open_dataset(tmp)
@@ -190,39 +209,45 @@ for offset in map(int, sys.argv[3:]):
         continue
     print("identical" if back.identical(original) else "differs", offset, flush=True)
 """
+#: CPU seconds one open of a damaged small file may take before it counts as a hang: an open
+#: takes ~0.05 s, and CPU time (unlike wall time) does not grow on a loaded machine.
+FLIP_CPU = 3
 
 
-def _run_flips(src, tmp, offsets, timeout=10.0):
-    """Outcome per offset, run in a subprocess that may take at most `timeout` s per open."""
-    import selectors
-    import time
+def _run_flips(src, tmp, offsets, timeout=600.0):
+    """Outcome per offset ('refused', 'identical', 'differs', 'error ...', 'hang', 'crash ...'),
+    opened one after another by a worker process (imports once); a worker that hangs (more
+    than FLIP_CPU s of CPU, or 120 s of wall time, on one open) or crashes is killed by
+    its limit and the next one goes on after that offset: every offset is checked.
+    `timeout` bounds each worker, on a loaded machine."""
+    import signal
 
-    p = subprocess.Popen([sys.executable, "-c", _FLIP_WORKER, str(src), str(tmp), *map(str, offsets)],
-                         stdout=subprocess.PIPE, text=True)
-    sel = selectors.DefaultSelector()
-    sel.register(p.stdout, selectors.EVENT_READ)
-    out, current, deadline = {}, None, time.monotonic() + 30  # the first open includes imports
-    try:
-        while True:
-            if not sel.select(timeout=max(0.0, deadline - time.monotonic())):
-                out[current] = "hang"
-                break
-            line = p.stdout.readline()
-            if not line:
-                break
+    out, todo = {}, list(offsets)
+    while todo:
+        p = subprocess.run([sys.executable, "-c", _FLIP_WORKER, str(src), str(tmp), str(FLIP_CPU), *map(str, todo)],
+                           capture_output=True, text=True, timeout=timeout)
+        current = None
+        for line in p.stdout.splitlines():
             word, offset, *rest = line.split(maxsplit=2)
             if word == "start":
-                current, deadline = int(offset), time.monotonic() + timeout
+                current = int(offset)
             else:
                 out[int(offset)] = " ".join([word, *rest])
-    finally:
-        p.kill()
-        p.wait()
+                current = None
+        if current is None:
+            assert p.returncode == 0 and len(out) >= len(offsets), p.stderr
+            break
+        if p.returncode in (-signal.SIGXCPU, -signal.SIGALRM):
+            out[current] = "hang"
+        else:
+            out[current] = f"crash (status {p.returncode}): {p.stderr[-300:]}"
+        todo = todo[todo.index(current) + 1:]
     return out
 
 
-@pytest.mark.xfail(reason="known: a flipped byte at offset 5112 of this file still makes HDF5 loop on open; "
-                          "text attributes are fixed-width now, netCDF's dimension-scale lists (DIMENSION_LIST, "
+@pytest.mark.xfail(reason="known: a flipped byte at offset 9088 of this file opens with different values "
+                          "('differs'; it was hidden while the worker stopped at the first hang: offset 5112 made "
+                          "HDF5 loop on open, no longer seen); netCDF's dimension-scale lists (DIMENSION_LIST, "
                           "REFERENCE_LIST) are still variable-length, the suspect",
                    strict=False)
 def test_a_flipped_byte_anywhere_is_refused_or_harmless(tmp_path):
@@ -231,7 +256,7 @@ def test_a_flipped_byte_anywhere_is_refused_or_harmless(tmp_path):
     size = src.stat().st_size
     # dense over the first 12 kB (superblock, headers, attributes, chunk indices), then sparse
     offsets = sorted(set(range(0, min(size, 12000), 71)) | set(range(12000, size, 997)) | {size - 1})
-    workers = 4
+    workers = 2  # two cores
     results = {}
     import concurrent.futures
 

@@ -3,27 +3,22 @@ does), SIGTERM and SIGKILL to real ``gallopkit run`` and ``gallopkit sweep`` pro
 
 Earlier results stay byte for byte, no temporary file outlives the run (for SIGKILL: the
 next run removes it), Ctrl-C prints one line and no traceback, no kernel or worker process
-is left behind, and a resumed sweep writes the file of an uninterrupted one."""
+is left behind, and a resumed sweep writes the file of an uninterrupted one.
+
+Every wait is for an event (a file appearing, a process ending), with generous deadlines as
+failure bounds only: these tests need not run one after another (no xdist group)."""
 from __future__ import annotations
 
-import hashlib
-import os
 import signal
-import subprocess
 import sys
-import time
 from pathlib import Path
 
-import numpy as np
 import pytest
 
-import gallopkit
-from gallopkit import dataset
+from helpers_process import (GOOD, PAPER, dead_pid, descendants, digests, popen, temporaries, until, wait_gone,
+                             write_notebook)
 
-from test_pipeline import GOOD, PAPER, _notebook
-
-pytestmark = [pytest.mark.skipif(not Path("/proc/self/stat").exists(), reason="needs Linux /proc"),
-              pytest.mark.xdist_group("timing")]  # subprocesses, signals and waits: one after another
+pytestmark = pytest.mark.skipif(not Path("/proc/self/stat").exists(), reason="needs Linux /proc")
 
 #: ``gallopkit run`` (the CLI's main) on a workbook of test notebooks: ROOT/notebooks.
 RUNNER = """
@@ -37,67 +32,10 @@ sys.exit(main(sys.argv[2:]))
 #: A notebook that says where its kernel runs, then works for a long time.
 SLOW = """
 import os, pathlib, time
-pathlib.Path("started").write_text(str(os.getpid()))
+pathlib.Path("started.tmp").write_text(str(os.getpid()))
+pathlib.Path("started.tmp").rename("started")  # whole, or not there
 time.sleep(120)
 """
-
-
-def _gone(pid: int) -> bool:
-    """No such process, or a zombie (PID 1 of a container need not reap orphans)."""
-    try:
-        state = Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()[0]
-    except (FileNotFoundError, ProcessLookupError):
-        return True
-    return state in ("Z", "X")
-
-
-def _wait_gone(pids, timeout=15.0) -> list[int]:
-    deadline = time.monotonic() + timeout
-    while time.monotonic() < deadline:
-        left = [p for p in pids if not _gone(p)]
-        if not left:
-            return []
-        time.sleep(0.1)
-    return left
-
-
-def _children(pid: int) -> list[int]:
-    kids = []
-    for stat in Path("/proc").glob("[0-9]*/stat"):
-        try:
-            fields = stat.read_text().rsplit(")", 1)[1].split()
-        except OSError:
-            continue
-        if int(fields[1]) == pid:
-            kids.append(int(stat.parent.name))
-    return kids
-
-
-def _digests(folder: Path) -> dict[str, str]:
-    return {str(p.relative_to(folder)): hashlib.sha256(p.read_bytes()).hexdigest()
-            for p in sorted(folder.rglob("*")) if p.is_file()}
-
-
-def _temporaries(folder: Path) -> list[str]:
-    return sorted(p.name for p in folder.rglob("*") if ".gallopkit-" in p.name)
-
-
-def _until(condition, proc, timeout=60.0, what="condition"):
-    deadline = time.monotonic() + timeout
-    while not condition():
-        if proc.poll() is not None:
-            out, err = proc.communicate()
-            pytest.fail(f"the process ended (status {proc.returncode}) before {what}: {err[-2000:]}")
-        if time.monotonic() > deadline:
-            proc.kill()
-            pytest.fail(f"timed out waiting for {what}")
-        time.sleep(0.02)
-
-
-def _dead_pid() -> int:
-    p = subprocess.Popen([sys.executable, "-c", "pass"])
-    p.wait()
-    return p.pid
 
 
 # ---------------------------------------------------------------------------------------
@@ -106,8 +44,8 @@ def _dead_pid() -> int:
 def workbook(tmp_path):
     root = tmp_path / "root"
     (root / "notebooks").mkdir(parents=True)
-    _notebook(root / "notebooks" / "slow.ipynb", SLOW)
-    _notebook(root / "notebooks" / "fast.ipynb", GOOD)
+    write_notebook(root / "notebooks" / "slow.ipynb", SLOW)
+    write_notebook(root / "notebooks" / "fast.ipynb", GOOD)
     out = tmp_path / "results"
     (out / "slow").mkdir(parents=True)
     (out / "slow" / "slow.ipynb").write_text("{}")
@@ -115,50 +53,53 @@ def workbook(tmp_path):
     return root, out
 
 
-def _start_run(root: Path, out: Path, *names) -> subprocess.Popen:
-    return subprocess.Popen([sys.executable, "-c", RUNNER, str(root), "run", "--params", str(PAPER), "--output",
-                             str(out), "--only", *names], stdout=subprocess.PIPE, stderr=subprocess.PIPE,
-                            text=True, start_new_session=True)
+def _start_run(root: Path, out: Path, *names):
+    return popen([sys.executable, "-c", RUNNER, root, "run", "--params", PAPER, "--output", out, "--only", *names])
 
 
 def _kernel_started(out: Path):
     found = list(out.glob(".slow.gallopkit-*.tmp/started"))
-    return int(found[0].read_text()) if found and found[0].read_text() else None
+    return int(found[0].read_text()) if found else None
 
 
 @pytest.mark.parametrize("sig, status, line", [(signal.SIGINT, 130, "gallopkit: interrupted"),
                                                (signal.SIGTERM, 143, "gallopkit: terminated (SIGTERM)")],
                          ids=["SIGINT", "SIGTERM"])
 def test_interrupted_run_cleans_up_and_keeps_earlier_results(workbook, sig, status, line):
+    import os
+
     root, out = workbook
-    before = _digests(out)
+    before = digests(out)
     proc = _start_run(root, out, "slow")
-    _until(lambda: _kernel_started(out), proc, what="the notebook's cell to run")
-    kernel = _kernel_started(out)
+    kernel = until(lambda: _kernel_started(out), proc, what="the notebook's cell to run")
     os.killpg(proc.pid, sig)  # as a terminal's Ctrl-C: to the whole process group
-    _, err = proc.communicate(timeout=60)
+    _, err = proc.communicate(timeout=120)
     assert proc.returncode == status, err
     assert "Traceback" not in err and err.strip().splitlines() == [line]
-    assert _digests(out) == before, "earlier results byte for byte"
-    assert _temporaries(out) == [], "no temporary folder left"
-    assert _wait_gone([kernel]) == [], "the kernel is stopped"
+    assert digests(out) == before, "earlier results byte for byte"
+    assert temporaries(out) == [], "no temporary folder left"
+    assert wait_gone([kernel]) == [], "the kernel is stopped"
 
 
-def test_killed_run_leaves_a_temporary_folder_that_the_next_run_removes(workbook):
+def test_killed_run_leaves_a_temporary_folder_that_the_next_run_removes(workbook, monkeypatch, capsys):
+    import os
+
+    from gallopkit.cli import main
+    from gallopkit.workbook import pipeline
+
     root, out = workbook
-    before = _digests(out)
+    before = digests(out)
     proc = _start_run(root, out, "slow")
-    _until(lambda: _kernel_started(out), proc, what="the notebook's cell to run")
-    kernel = _kernel_started(out)
+    kernel = until(lambda: _kernel_started(out), proc, what="the notebook's cell to run")
     os.killpg(proc.pid, signal.SIGKILL)
-    proc.communicate(timeout=60)
-    assert _wait_gone([kernel]) == [], "the orphaned kernel notices and ends"
+    proc.communicate(timeout=120)
+    assert wait_gone([kernel], timeout=60) == [], "the orphaned kernel notices and ends"
     assert len(list(out.glob(".slow.gallopkit-*.tmp"))) == 1
-    nxt = _start_run(root, out, "fast")
-    _, err = nxt.communicate(timeout=120)
-    assert nxt.returncode == 0, err
-    assert _temporaries(out) == [], "the next run removed the killed run's folder"
-    after = _digests(out)
+    # the next run: in this process (what RUNNER does), its status is the CLI's exit status
+    monkeypatch.setattr(pipeline, "NOTEBOOKS_DIR", root / "notebooks")
+    assert main(["run", "--params", str(PAPER), "--output", str(out), "--only", "fast"]) == 0, capsys.readouterr().err
+    assert temporaries(out) == [], "the next run removed the killed run's folder"
+    after = digests(out)
     assert {k: v for k, v in after.items() if k.startswith("slow/")} == before
     assert (out / "fast" / "result.txt").read_text() == "quick=False"
 
@@ -166,15 +107,14 @@ def test_killed_run_leaves_a_temporary_folder_that_the_next_run_removes(workbook
 # ---------------------------------------------------------------------------------------
 # gallopkit sweep
 SWEEP_SET = {"analysis.modal_method": "exact", "analysis.n_modes": 20}  # ~35 ms a point
-SWEEP_VARY = "dampers.0.position=0.02:0.12:32"  # one worker: 4 slabs of 8 points
+SWEEP_VARY = "dampers.0.position=0.02:0.12:32"  # 4 slabs of 8 points (the layout depends on the grid only)
 
 
-def _start_sweep(out: Path, *extra) -> subprocess.Popen:
-    cmd = [sys.executable, "-m", "gallopkit", "sweep", str(PAPER), "--vary", SWEEP_VARY, "--case", "1.i",
-           "--workers", "1", "--no-progress", "-o", str(out), *extra]
+def _sweep_args(out: Path, *extra) -> list[str]:
+    args = ["sweep", str(PAPER), "--vary", SWEEP_VARY, "--case", "1.i", "--no-progress", "-o", str(out), *extra]
     for k, v in SWEEP_SET.items():
-        cmd += ["--set", f"{k}={v}"]
-    return subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, start_new_session=True)
+        args += ["--set", f"{k}={v}"]
+    return args
 
 
 def _slabs(out: Path) -> int:
@@ -182,17 +122,30 @@ def _slabs(out: Path) -> int:
 
 
 def _interrupt_after_a_slab(out: Path, sig, *extra):
+    """A real ``gallopkit sweep`` on a local cluster of its own, signalled (to its process
+    group) once it has written one more slab than there were: mid-sweep by construction."""
+    import os
+
     n0 = _slabs(out)
-    proc = _start_sweep(out, *extra)
-    _until(lambda: _slabs(out) > n0, proc, what="a slab to complete")
-    workers = [k for c in _children(proc.pid) for k in [c, *_children(c)]]
+    proc = popen([sys.executable, "-m", "gallopkit", *_sweep_args(out, "--workers", "1", *extra)])
+    until(lambda: _slabs(out) > n0, proc, what="a slab to complete")
+    workers = descendants(proc.pid)
     os.killpg(proc.pid, sig)
-    _, err = proc.communicate(timeout=60)
-    assert _wait_gone(workers) == [], "no dask worker outlives the sweep"
+    _, err = proc.communicate(timeout=120)
+    assert _slabs(out) < 4, "interrupted mid-sweep"  # what the next stage needs
+    assert wait_gone(workers) == [], "no dask worker outlives the sweep"
     return proc.returncode, err
 
 
-def test_interrupted_sweeps_resume_to_the_bytes_of_an_uninterrupted_one(tmp_path):
+def test_interrupted_sweeps_resume_to_the_bytes_of_an_uninterrupted_one(tmp_path, capfd):
+    import numpy as np
+    from distributed import LocalCluster
+
+    import gallopkit
+    from gallopkit import dataset
+    from gallopkit.cli import main
+    from gallopkit.sweep import parse_vary, sweep
+
     folder = tmp_path / "maps"
     folder.mkdir()
     out = folder / "map.nc"
@@ -200,33 +153,29 @@ def test_interrupted_sweeps_resume_to_the_bytes_of_an_uninterrupted_one(tmp_path
 
     status, err = _interrupt_after_a_slab(out, signal.SIGINT)
     assert status == 130 and "Traceback" not in err and err.strip().splitlines() == ["gallopkit: interrupted"], err
-    assert out.read_bytes() == b"earlier results" and _temporaries(folder) == []
+    assert out.read_bytes() == b"earlier results" and temporaries(folder) == []
 
     status, err = _interrupt_after_a_slab(out, signal.SIGTERM, "--resume")
     assert status == 143 and "Traceback" not in err, err
     assert err.strip().splitlines()[-1] == "gallopkit: terminated (SIGTERM)"
     assert "resuming the sweep from" in err
-    assert out.read_bytes() == b"earlier results" and _temporaries(folder) == []
+    assert out.read_bytes() == b"earlier results" and temporaries(folder) == []
 
     status, err = _interrupt_after_a_slab(out, signal.SIGKILL, "--resume")
     assert status == -signal.SIGKILL
     assert out.read_bytes() == b"earlier results"
     # what a kill in the middle of writing the file leaves (the kill above may not have)
     host = dataset.temporary_prefix("x").split("-")[1]
-    (folder / f".map.nc.gallopkit-{host}-{_dead_pid()}-abcdefgh.tmp").write_bytes(b"half a file")
+    (folder / f".map.nc.gallopkit-{host}-{dead_pid()}-abcdefgh.tmp").write_bytes(b"half a file")
     assert 1 <= _slabs(out) < 4
 
-    proc = _start_sweep(out, "--resume")
-    _, err = proc.communicate(timeout=120)
-    assert proc.returncode == 0, err
-    assert sorted(p.name for p in folder.iterdir()) == ["map.nc"], "no partial sweep, no temporary file"
-
-    from distributed import LocalCluster
-
-    from gallopkit.sweep import parse_vary, sweep
-
-    ref = tmp_path / "ref.nc"
+    # the last resume and the uninterrupted reference: in this process, on one in-process
+    # worker (the file does not depend on the cluster: test_sweep's worker-count test)
     with LocalCluster(n_workers=1, threads_per_worker=1, processes=False, dashboard_address=":0") as c:
+        capfd.readouterr()
+        assert main(_sweep_args(out, "--resume", "--scheduler", c.scheduler_address)) == 0, capfd.readouterr().err
+        assert sorted(p.name for p in folder.iterdir()) == ["map.nc"], "no partial sweep, no temporary file"
+        ref = tmp_path / "ref.nc"
         sweep(gallopkit.load_params(PAPER, SWEEP_SET), parse_vary([SWEEP_VARY]), case="1.i",
               scheduler=c.scheduler_address, output=ref, progress=False).close()
     assert out.read_bytes() == ref.read_bytes(), "resumed three times, the same bytes"

@@ -13,8 +13,6 @@ from pathlib import Path
 
 import pytest
 
-from gallopkit.workbook import NOTEBOOKS_DIR, PARAMS_DIR, pipeline
-
 ROOT = Path(__file__).resolve().parents[1]
 PACKAGE = ROOT / "gallopkit"
 #: The modules that must find their data through importlib.resources.
@@ -27,9 +25,18 @@ def _packaged(folder: Path, pattern: str) -> list[str]:
     return sorted(p.name for p in folder.glob(pattern))
 
 
+def _workbook():
+    """gallopkit.workbook's folders and its pipeline, imported by the tests (matplotlib and
+    papermill: not at collection)."""
+    from gallopkit.workbook import NOTEBOOKS_DIR, PARAMS_DIR, pipeline
+
+    return NOTEBOOKS_DIR, PARAMS_DIR, pipeline
+
+
 # ---------------------------------------------------------------------------------------
 # The repository's layout
 def test_top_level_notebooks_are_links_to_the_packaged_ones():
+    NOTEBOOKS_DIR, _, _ = _workbook()
     top = ROOT / "notebooks"
     assert sorted(p.name for p in top.iterdir()) == _packaged(NOTEBOOKS_DIR, "*.ipynb")
     for p in top.iterdir():
@@ -38,11 +45,13 @@ def test_top_level_notebooks_are_links_to_the_packaged_ones():
 
 
 def test_top_level_params_is_the_packaged_folder():
+    _, PARAMS_DIR, _ = _workbook()
     assert (ROOT / "params").resolve() == PARAMS_DIR.resolve()
     assert (ROOT / "params" / "paper.yaml").is_file()
 
 
 def test_every_packaged_notebook_is_a_study_of_the_pipeline():
+    NOTEBOOKS_DIR, _, pipeline = _workbook()
     assert _packaged(NOTEBOOKS_DIR, "*.ipynb") == sorted(f"{n}.ipynb" for n in pipeline.NOTEBOOKS)
 
 
@@ -124,7 +133,8 @@ def test_the_workbook_imports_form_no_circle():
 
 
 # ---------------------------------------------------------------------------------------
-# The wheel, installed
+# The wheel, installed (module fixtures: conftest puts their tests in one xdist group, so
+# the wheel and the venv are built once)
 @pytest.fixture(scope="module")
 def wheel(tmp_path_factory) -> Path:
     """A wheel built from a copy of the sources (setuptools leaves build/ beside them)."""
@@ -141,6 +151,7 @@ def wheel(tmp_path_factory) -> Path:
 
 
 def test_the_wheel_holds_the_notebooks_and_parameter_files(wheel):
+    NOTEBOOKS_DIR, PARAMS_DIR, _ = _workbook()
     names = set(zipfile.ZipFile(wheel).namelist())
     for nb in _packaged(NOTEBOOKS_DIR, "*.ipynb"):
         assert f"gallopkit/workbook/notebooks/{nb}" in names
@@ -155,6 +166,7 @@ def test_the_wheel_holds_the_notebooks_and_parameter_files(wheel):
 def installed(wheel, tmp_path_factory) -> Path:
     """A fresh venv with the wheel installed (its dependencies borrowed from this environment)
     and the ``gallopkit`` kernel of its own; returns its python."""
+    _, _, pipeline = _workbook()
     venv = tmp_path_factory.mktemp("venv") / "venv"
     subprocess.run([sys.executable, "-m", "venv", "--without-pip", str(venv)], check=True, timeout=BUILD_TIMEOUT)
     py = venv / "bin" / "python"
@@ -177,21 +189,47 @@ def _run(py: Path, cwd: Path, *args: str) -> subprocess.CompletedProcess:
     return subprocess.run([str(py), *args], cwd=cwd, env=env, capture_output=True, text=True, timeout=300)
 
 
-def test_the_installed_package_finds_its_data(installed, tmp_path):
-    r = _run(installed, tmp_path, "-c", "import gallopkit, gallopkit.workbook as wb; "
-             "print(gallopkit.__file__); print(wb.NOTEBOOKS_DIR); print(gallopkit.load_params(wb.PAPER_PARAMS).name)")
+#: One process of the installed package for the quick questions: where it was imported from,
+#: where its notebooks are, its parameter file; `gallopkit run --help` and an unknown study
+#: through the installed CLI's main (the ``-m gallopkit`` entry runs below, for a study).
+PROBE = """
+import contextlib, io, json
+import gallopkit, gallopkit.workbook as wb
+from gallopkit.cli import main
+out = {"module": gallopkit.__file__, "notebooks": str(wb.NOTEBOOKS_DIR),
+       "name": gallopkit.load_params(wb.PAPER_PARAMS).name}
+for key, argv in (("help", ["run", "--help"]), ("unknown", ["run", "--only", "no_such_study"])):
+    o, e = io.StringIO(), io.StringIO()
+    with contextlib.redirect_stdout(o), contextlib.redirect_stderr(e):
+        try:
+            status = main(argv)
+        except SystemExit as exc:
+            status = exc.code
+    out[key] = {"status": status, "stdout": o.getvalue(), "stderr": e.getvalue()}
+print(json.dumps(out))
+"""
+
+
+@pytest.fixture(scope="module")
+def probe(installed, tmp_path_factory) -> dict:
+    import json
+
+    r = _run(installed, tmp_path_factory.mktemp("probe"), "-c", PROBE)
     assert r.returncode == 0, r.stderr
-    module, notebooks, name = r.stdout.split("\n")[:3]
+    return json.loads(r.stdout.splitlines()[-1])
+
+
+def test_the_installed_package_finds_its_data(installed, probe):
     venv = installed.parents[1]
-    assert Path(module).is_relative_to(venv) and Path(notebooks).is_relative_to(venv), "imported from the wheel"
-    assert name == "paper-gjelstrup2012a"
+    assert Path(probe["module"]).is_relative_to(venv) and Path(probe["notebooks"]).is_relative_to(venv), \
+        "imported from the wheel"
+    assert probe["name"] == "paper-gjelstrup2012a"
 
 
-def test_gallopkit_run_from_an_installed_wheel_in_another_folder(installed, tmp_path):
-    r = _run(installed, tmp_path, "-m", "gallopkit", "run", "--help")
-    assert r.returncode == 0 and "--only NAME" in r.stdout, r.stderr
-    r = _run(installed, tmp_path, "-m", "gallopkit", "run", "--only", "no_such_study")
-    assert r.returncode == 2 and "fig2_mode_shapes" in r.stderr, "the notebooks are listed from the wheel"
+def test_gallopkit_run_from_an_installed_wheel_in_another_folder(installed, probe, tmp_path):
+    assert probe["help"]["status"] == 0 and "--only NAME" in probe["help"]["stdout"], probe["help"]["stderr"]
+    assert probe["unknown"]["status"] == 2 and "fig2_mode_shapes" in probe["unknown"]["stderr"], \
+        "the notebooks are listed from the wheel"
     r = _run(installed, tmp_path, "-m", "gallopkit", "run", "--only", "fig2_mode_shapes", "--quick")
     assert r.returncode == 0, r.stdout + r.stderr
     out = tmp_path / "results"

@@ -7,34 +7,23 @@ import io
 import json
 from pathlib import Path
 
-import nbformat
 import pytest
-from nbformat.v4 import new_code_cell, new_markdown_cell, new_notebook
 
 from gallopkit import __version__
-from gallopkit.workbook import pipeline
 from gallopkit.cli import main
+from helpers_process import BAD, GOOD, PAPER, flock_waiters, until, write_notebook
 
-ROOT = Path(__file__).resolve().parents[1]
-PAPER = ROOT / "params" / "paper.yaml"
-
-
-def _notebook(path: Path, body: str) -> None:
-    params = new_code_cell('params_file = "x.yaml"\noutput_dir = "out"\nquick = False')
-    params.metadata["tags"] = ["parameters"]
-    nb = new_notebook(cells=[new_markdown_cell("# test"), params, new_code_cell(body)])
-    nb.metadata["kernelspec"] = {"name": pipeline.KERNEL, "display_name": "gallopkit", "language": "python"}
-    nbformat.write(nb, path)
+# papermill (through gallopkit.workbook.pipeline) is imported by the tests, not at collection
+_notebook = write_notebook
 
 
-GOOD = """
-import json, pathlib
-out = pathlib.Path(output_dir)
-(out / "result.txt").write_text(f"quick={quick}")
-(out / "summary.json").write_text(json.dumps({"study": "good", "title": "A good study",
-    "findings": ["it worked"], "files": ["result.txt"], "params_name": "paper-gjelstrup2012a"}))
-"""
-BAD = "raise ValueError('deliberate failure for the test')"
+@pytest.fixture
+def pipeline():
+    """gallopkit.workbook.pipeline (function scope: an import, cached; a module-scoped
+    fixture would put its tests in conftest's module-fixtures xdist group)."""
+    from gallopkit.workbook import pipeline
+
+    return pipeline
 
 
 @pytest.fixture
@@ -46,7 +35,7 @@ def workbook(tmp_path):
     return nb_dir
 
 
-def test_failing_notebook_keeps_its_previous_results_and_the_run_goes_on(workbook, tmp_path, capsys):
+def test_failing_notebook_keeps_its_previous_results_and_the_run_goes_on(pipeline, workbook, tmp_path, capsys):
     out = tmp_path / "results"
     (out / "bad").mkdir(parents=True)
     (out / "bad" / "old.txt").write_text("previous results")
@@ -66,7 +55,9 @@ def test_failing_notebook_keeps_its_previous_results_and_the_run_goes_on(workboo
     assert [p.name for p in out.iterdir() if p.name.startswith(".")] == [".gallopkit.lock"], "no temporary folders left"
 
 
-def test_success_replaces_the_previous_results(workbook, tmp_path):
+def test_success_replaces_the_previous_results(pipeline, workbook, tmp_path):
+    import nbformat
+
     out = tmp_path / "results"
     (out / "good").mkdir(parents=True)
     (out / "good" / "stale.txt").write_text("from an older run")
@@ -93,7 +84,7 @@ def test_bad_parameter_file_stops_the_run_before_any_notebook(tmp_path, capsys):
     assert not (tmp_path / "r").exists()
 
 
-def test_missing_kernel_is_reported(workbook, tmp_path):
+def test_missing_kernel_is_reported(pipeline, workbook, tmp_path):
     with pytest.raises(ValueError, match="kernel 'no-such-kernel' is not installed"):
         pipeline.run(params_file=PAPER, output=tmp_path / "r", notebooks_dir=workbook, kernel_name="no-such-kernel")
 
@@ -129,7 +120,7 @@ sys.exit(pipeline.run(params_file=sys.argv[1], output=sys.argv[2], notebooks_dir
 """
 
 
-def test_concurrent_replaces_in_one_folder_stay_whole(tmp_path):
+def test_concurrent_replaces_in_one_folder_stay_whole(pipeline, tmp_path):
     """The replace step under stress: many replaces of one results folder at once."""
     from concurrent.futures import ThreadPoolExecutor
 
@@ -152,15 +143,14 @@ def test_concurrent_replaces_in_one_folder_stay_whole(tmp_path):
     assert (out / "study" / "a.txt").read_text() == (out / "study" / "b.txt").read_text(), "one whole folder"
 
 
-@pytest.mark.xdist_group("timing")
+@pytest.mark.skipif(not Path("/proc/locks").exists(), reason="needs Linux /proc/locks")
 def test_two_runs_into_one_folder_take_turns(workbook, tmp_path):
     """Two runs at once into one folder, while a third holder has the lock: both wait
     (their notebooks done, their results not yet in place), then both finish."""
     import subprocess
     import sys
-    import time
 
-    from gallopkit.dataset import folder_lock
+    from gallopkit.dataset import LOCK_NAME, folder_lock
 
     (workbook / "bad.ipynb").unlink()
     for k in range(2):
@@ -170,14 +160,15 @@ def test_two_runs_into_one_folder_take_turns(workbook, tmp_path):
     with folder_lock(out):
         procs = [subprocess.Popen([sys.executable, "-c", RUNNER, str(PAPER), str(out), str(workbook)],
                                   stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True) for _ in range(2)]
-        deadline = time.monotonic() + 90
-        # both temporary folders hold the first notebook's result and the executed notebook (written
-        # after it: wait for both files, not a fixed time, on a loaded machine)
-        while (len(list(out.glob(".good.gallopkit-*.tmp/result.txt"))) < 2
-               or len(list(out.glob(".good.gallopkit-*.tmp/good.ipynb"))) < 2) and time.monotonic() < deadline:
-            time.sleep(0.05)
-        time.sleep(0.5)
+        # the event, not a time: both processes blocked in flock on the folder's lock file
+        # (/proc/locks lists the waiters), with their first notebook's results in their
+        # temporary folders (the executed notebook is written after result.txt)
+        pids = {p.pid for p in procs}
+        for p in procs:
+            until(lambda: pids <= flock_waiters(out / LOCK_NAME) or any(q.poll() is not None for q in procs),
+                  p, what="both runs to wait for the lock")
         assert len(list(out.glob(".good.gallopkit-*.tmp/good.ipynb"))) == 2, "both ran their first notebook"
+        assert len(list(out.glob(".good.gallopkit-*.tmp/result.txt"))) == 2
         assert not (out / "good").exists() and all(p.poll() is None for p in procs), "and wait for the lock"
     for p in procs:
         _, err = p.communicate(timeout=120)

@@ -14,6 +14,12 @@ from gallopkit.system import critical_wind_speed
 from conftest import PAPER
 
 
+#: The tests of the process cluster (a module fixture: started once) in an xdist group of
+#: their own; the other tests of the module (the cheap in-process `inproc` cluster) in
+#: conftest's module-fixtures group, beside them on the other worker.
+CLUSTER = pytest.mark.xdist_group("sweep-cluster")
+
+
 @pytest.fixture(scope="module")
 def cluster():
     from distributed import LocalCluster
@@ -25,6 +31,7 @@ def cluster():
 VARY = {"dampers.0.position": np.array([0.03, 0.08]), "dampers.0.coefficient": np.array([1.5e5, 4e5, 9e5])}
 
 
+@CLUSTER
 def test_small_sweep_equals_pointwise_exactly(cluster, tmp_path):
     p = gallopkit.load_params(PAPER)
     ds = sweep(p, VARY, case="1.i", scheduler=cluster.scheduler_address, output=tmp_path / "s.nc",
@@ -65,27 +72,33 @@ def test_bad_vary_is_rejected_before_computing():
     np.testing.assert_allclose(parse_vary(["cable.tension=3e6:4e6:3"])["cable.tension"], [3e6, 3.5e6, 4e6])
 
 
-def test_cli_sweep(tmp_path, cluster):
+@CLUSTER
+def test_cli_sweep(tmp_path, cluster, capfd):
+    """One real ``python -m gallopkit sweep`` (the module entry point on a cluster); the
+    refused and the failed-point runs through the CLI's main, in this process."""
+    from gallopkit.cli import main
+
     out = tmp_path / "cli.nc"
     r = subprocess.run([sys.executable, "-m", "gallopkit", "sweep", str(PAPER), "--vary", "dampers.0.position=0.04:0.08:2",
                         "--case", "1.ii", "--scheduler", cluster.scheduler_address, "--no-progress", "-o", str(out)],
-                       capture_output=True, text=True)
+                       capture_output=True, text=True, timeout=300)
     assert r.returncode == 0, r.stderr
+    assert "Traceback" not in r.stderr
     with xr.open_dataset(out, engine="h5netcdf") as ds:
         q = gallopkit.load_params(PAPER, {"dampers.0.position": 0.08})
         assert float(ds.critical_wind_speed[1]) == critical_wind_speed(q, "1.ii").speed
-    bad = subprocess.run([sys.executable, "-m", "gallopkit", "sweep", str(PAPER), "--vary", "dampers.0.position=0:0.1:3",
-                          "-o", str(tmp_path / "bad.nc")], capture_output=True, text=True)
-    assert bad.returncode == 2 and "Traceback" not in bad.stderr and "dampers.0.position = 0.0" in bad.stderr
+    capfd.readouterr()
+    assert main(["sweep", str(PAPER), "--vary", "dampers.0.position=0:0.1:3", "-o", str(tmp_path / "bad.nc")]) == 2
+    err = capfd.readouterr().err
+    assert "Traceback" not in err and "dampers.0.position = 0.0" in err
     assert not (tmp_path / "bad.nc").exists()
-    clash = subprocess.run([sys.executable, "-m", "gallopkit", "sweep", str(PAPER), "--vary", "wind.reference_height=5:10:2",
-                            "--vary", "wind.roughness_length=0.3:8:2", "--case", "1.ii", "--scheduler",
-                            cluster.scheduler_address, "--no-progress", "-o", str(tmp_path / "clash.nc")],
-                           capture_output=True, text=True)
-    assert clash.returncode == 0, clash.stderr
-    assert "1 of 4 point(s) failed" in clash.stderr and "Traceback" not in clash.stderr
+    assert main(["sweep", str(PAPER), "--vary", "wind.reference_height=5:10:2", "--vary", "wind.roughness_length=0.3:8:2",
+                 "--case", "1.ii", "--scheduler", cluster.scheduler_address, "--no-progress", "-o",
+                 str(tmp_path / "clash.nc")]) == 0
+    clash = capfd.readouterr()
+    assert "1 of 4 point(s) failed" in clash.err and "Traceback" not in clash.err
     # the summary counts the failed point as failed, not as stable
-    assert ", 1 point(s) failed" in clash.stdout and " 0 point(s) stable" in clash.stdout
+    assert ", 1 point(s) failed" in clash.out and " 0 point(s) stable" in clash.out
 
 
 def test_a_second_sweep_into_the_same_file_is_refused(tmp_path):
@@ -260,6 +273,7 @@ def test_a_sweep_that_fails_before_its_first_slab_leaves_no_folder(tmp_path):
     assert sorted(x.name for x in tmp_path.iterdir()) == []
 
 
+@CLUSTER
 def test_the_file_does_not_depend_on_the_number_of_workers(cluster, inproc, tmp_path):
     """Exact modes carry their roots point to point within a chunk (modes.carry_roots): the
     default chunk and slab layout is a function of the grid alone, so one worker and two
