@@ -111,8 +111,8 @@ def _run(tree: Path, pytest_args: list[str]) -> tuple[bool, str, float]:
     r = subprocess.run([str(ROOT / ".venv" / "bin" / "python"), "-m", "pytest", "-x", "-q", "-p", "no:cacheprovider",
                         *pytest_args], cwd=tree, env=env, capture_output=True, text=True)
     failed = re.findall(r"^(?:FAILED|ERROR) (\S+)", r.stdout, re.M)
-    return r.returncode != 0, (failed[0] if failed else r.stdout.strip().splitlines()[-1:] or [""])[0], \
-        time.monotonic() - t0
+    last = r.stdout.strip().splitlines()[-1] if r.stdout.strip() else r.stderr.strip()[-200:]
+    return r.returncode != 0, failed[0] if failed else last, time.monotonic() - t0
 
 
 def main(argv=None) -> int:
