@@ -109,18 +109,53 @@ def _cycles(graph: dict[str, set[str]]) -> list[list[str]]:
     return out
 
 
-def test_the_workbook_imports_form_no_circle():
+#: The layers of the package, bottom first: a module imports only from its own layer and the
+#: layers below it (docs/architecture.md). A module belongs to the layer of its longest prefix.
+LAYERS = (
+    ("support", ("gallopkit._version", "gallopkit._blas", "gallopkit.references")),
+    ("cable", ("gallopkit.cable",)),
+    ("parameters", ("gallopkit.parameters",)),
+    ("files", ("gallopkit.files",)),
+    ("aerodynamics", ("gallopkit.aerodynamics",)),
+    ("structure", ("gallopkit.structure",)),
+    ("galloping", ("gallopkit.galloping",)),
+    ("fe", ("gallopkit.fe",)),
+    ("scaleout", ("gallopkit.scaleout",)),
+    ("front", ("gallopkit.cli", "gallopkit.__main__", "gallopkit.workbook", "gallopkit")),
+)
+
+
+def _graph() -> dict[str, set[str]]:
     paths = sorted(PACKAGE.rglob("*.py"))
     modules = {_module_name(p) for p in paths}
-    graph = {_module_name(p): _imports(p, modules) for p in paths}
+    return {_module_name(p): _imports(p, modules) for p in paths}
+
+
+def _layer(module: str) -> int:
+    """The index in LAYERS of the layer `module` belongs to (its longest prefix)."""
+    best, found = -1, None
+    for i, (_, prefixes) in enumerate(LAYERS):
+        for prefix in prefixes:
+            if (module == prefix or module.startswith(prefix + ".")) and len(prefix) > best:
+                best, found = len(prefix), i
+    assert found is not None, f"{module} belongs to no layer of LAYERS"
+    return found
+
+
+def test_the_package_imports_form_no_circle():
+    graph = _graph()
     assert "gallopkit.workbook.studies.eigenvalues" in graph["gallopkit.workbook.plotting"]  # the parser sees imports
-    ours = [c for c in _cycles(graph) if any(m.startswith("gallopkit.workbook") or m == "gallopkit.cli" for m in c)]
-    assert not ours, f"import circles: {ours}"
+    circles = _cycles(graph)
+    assert not circles, f"import circles: {circles}"
     inward = sorted(m for m, deps in graph.items() if "gallopkit.workbook" in deps and m != "gallopkit.workbook")
     assert not inward, f"modules importing the workbook's facade: {inward}"
-    core = [m for m in graph if m.startswith("gallopkit.") and not m.startswith("gallopkit.workbook") and m != "gallopkit.cli"]
-    assert not [m for m in core if any(d.startswith("gallopkit.workbook") for d in graph[m])], \
-        "the physics imports nothing of the workbook"
+
+
+def test_the_imports_run_down_the_layers():
+    graph = _graph()
+    up = sorted(f"{m} ({LAYERS[_layer(m)][0]}) -> {d} ({LAYERS[_layer(d)][0]})"
+                for m, deps in graph.items() for d in deps if _layer(d) > _layer(m))
+    assert not up, "imports running up the layers:\n" + "\n".join(up)
 
 
 # ---------------------------------------------------------------------------------------
