@@ -21,7 +21,7 @@ def _subset(b, n):
 def bench_bridge(quick, cluster_factory, peak_rss):
     """--quick: a 2-stay, 2-yaw, 2-coefficient bridge on the benchmark's own clusters (no time
     is asserted; it checks the code runs); else the full example (module docstring)."""
-    from gallopkit.bridges import load_bridge, run_bridge
+    from gallopkit.scaleout.bridges import load_bridge, run_bridge
 
     out = {}
     small = ["design.yaw.count=2", "design.coefficients.count=2", "design.coefficients.rtol=0.3",

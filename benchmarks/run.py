@@ -41,8 +41,9 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
 import gallopkit  # noqa: E402
-from gallopkit.params import with_overrides  # noqa: E402
-from gallopkit.system import assemble, critical_wind_speed  # noqa: E402
+from gallopkit.parameters.overrides import with_overrides  # noqa: E402
+from gallopkit.galloping.system import assemble  # noqa: E402
+from gallopkit.galloping.critical import critical_wind_speed  # noqa: E402
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from bridge_bench import bench_bridge  # noqa: E402
@@ -92,7 +93,7 @@ def bench_fig5(quick):
 
 def bench_modal_vs_fe(quick):
     """Time of the exact modal `full` solve and of the coarsest FE mesh within 0.1 % of it."""
-    from gallopkit.fe import critical_wind_speed_fe
+    from gallopkit.fe.critical import critical_wind_speed_fe
 
     p = gallopkit.load_params(PAPER, ["analysis.modal_method=exact"])
     t_modal, r = best(lambda: critical_wind_speed(p, "full"), 3)
@@ -143,8 +144,8 @@ def _sweep_points(N, quick):
 def bench_search(quick):
     """The bordered Hopf Newton (docs/theory.md (H1)-(H5)) against the march and Brent's
     method on the same points (systems assembled once), the critical speed against three bare
-    eigenvalue solves, and roots carried along a coefficient sweep (gallopkit.modes.carry_roots)."""
-    from gallopkit.modes import band_wavenumbers, carry_roots
+    eigenvalue solves, and roots carried along a coefficient sweep (gallopkit.cable.modes.carry_roots)."""
+    from gallopkit.cable.modes import band_wavenumbers, carry_roots
 
     rep = 1 if quick else 3
     out = {}
@@ -247,14 +248,14 @@ class PeakRSS:
 def _cluster(n):
     from distributed import Client
 
-    from gallopkit.sweep import local_cluster
+    from gallopkit.scaleout.sweep import local_cluster
 
     cluster = local_cluster(n)  # the cluster a sweep makes for itself
     return cluster, Client(cluster)
 
 
 def bench_sweeps(quick):
-    from gallopkit.sweep import sweep
+    from gallopkit.scaleout.sweep import sweep
 
     out = {}
     # throughput with 1 and 2 workers on the same grid (cluster start-up excluded)
@@ -319,9 +320,9 @@ def bench_devices(quick):
     """Exact modes with real devices, N = 10 a plane: times and ratios within this run."""
     import numpy as np
 
-    from gallopkit.dampers import Device
-    from gallopkit.devicemodes import device_modes
-    from gallopkit.modes import damper_modes
+    from gallopkit.cable.dampers import Device
+    from gallopkit.cable.devicemodes import device_modes
+    from gallopkit.cable.modes import damper_modes
 
     rep = 2 if quick else 5
     T, m, L = 3.69e6, 98.6, 215.11
@@ -334,7 +335,7 @@ def bench_devices(quick):
     t_two, _ = best(lambda: device_modes(L, T, m, [Device(0.08, 0.0, c), Device(0.95, 45.0, 3e5)], 10, np.eye(2)),
                     rep)
     p = gallopkit.load_params(PAPER, ["analysis.modal_method=exact", "dampers.0.stiffness=1e5"])
-    from gallopkit.tuning import maximise
+    from gallopkit.structure.tuning import maximise
 
     t_max, r = best(lambda: maximise(p, 0, 1), 1)
     return {"dedicated_dashpot_s": t_ded, "general_dashpot_s": t_gen, "general_over_dedicated": t_gen / t_ded,
@@ -344,7 +345,7 @@ def bench_devices(quick):
 
 def bench_fe_modes(quick):
     """FE modes against exact modes for one critical speed, and the FE mode solve's scaling."""
-    from gallopkit.femodes import fe_frames
+    from gallopkit.structure.bases import fe_frames
 
     rep = 1 if quick else 7
     out = {}

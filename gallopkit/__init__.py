@@ -8,17 +8,25 @@ Top-level API: :func:`load_params`, :func:`cable_modes`, :func:`eigenvalues`,
 :func:`critical_wind_speed`, :func:`save`, :func:`open`; real dampers: :class:`Device`,
 :func:`devices`, :func:`cable_frames`, :func:`mode_table`, :func:`maximise`.
 """
-from .params import CASES, ParameterError, Params, load_params, parse_params
-from .modes import Modes, cable_modes, damper_modes, exact_wavenumbers, asymptotic_wavenumbers, optimal_coefficient
-from .system import CriticalSpeed, GallopingSystem, assemble, critical_wind_speed
-from .dampers import Device, devices
-from .basis import ModalBasis
-from .structure import cable_frames, case_basis, mode_table
-from .tuning import TuningResult, maximise
-from .dataset import eigenvalues, save, open_dataset
-from .dataset import open_dataset as open  # noqa: A001 - gallopkit.open(path), as the API promises
+from gallopkit.parameters.schema import CASES, Params
+from gallopkit.parameters.messages import ParameterError
+from gallopkit.parameters.load import load_params
+from gallopkit.parameters.validate import parse_params
+from gallopkit.cable.modes import (Modes, cable_modes, damper_modes, exact_wavenumbers, asymptotic_wavenumbers,
+    optimal_coefficient)
+from gallopkit.galloping.results import CriticalSpeed
+from gallopkit.galloping.system import GallopingSystem, assemble
+from gallopkit.galloping.critical import critical_wind_speed
+from gallopkit.cable.dampers import Device
+from gallopkit.structure.tuning import devices
+from gallopkit.cable.basis import ModalBasis
+from gallopkit.structure.bases import cable_frames, case_basis, mode_table
+from gallopkit.structure.tuning import TuningResult, maximise
+from gallopkit.galloping.spectrum import eigenvalues
+from gallopkit.files.netcdf import save, open_dataset
+from gallopkit.files.netcdf import open_dataset as open  # noqa: A001 - gallopkit.open(path), as the API promises
 
-__version__ = "0.1.0"
+from ._version import __version__
 
 __all__ = [
     "CASES", "ParameterError", "Params", "load_params", "parse_params",

@@ -7,11 +7,12 @@ from __future__ import annotations
 
 import argparse
 import json
-import math
 import re
 import sys
 
-from .params import MAX_FE_ELEMENTS, ParameterError, load_params, one_line
+from gallopkit.parameters.schema import MAX_FE_ELEMENTS
+from gallopkit.parameters.messages import ParameterError, one_line
+from gallopkit.parameters.load import load_params
 
 __all__ = ["main"]
 
@@ -45,7 +46,7 @@ def _output(path: str) -> str:
         raise ParameterError(f"-o {one_line(path, 80)!r} is a directory; give a file name in it, e.g. "
                              f"{one_line(os.path.join(path, 'results.nc'), 100)}")
     # the file is replaced by a new one: never a device (/dev/null), a FIFO, a socket or a link
-    from .dataset import refuse_special
+    from gallopkit.files.netcdf import refuse_special
 
     refuse_special(path, what=f"-o {one_line(path, 80)!r}")
     return path
@@ -57,16 +58,9 @@ def _add_params(p):
                    help="override a parameter, dotted keys and list indices: dampers.0.position=0.05")
 
 
-def _num(x):
-    if x is None:
-        return None
-    x = float(x)
-    return None if math.isnan(x) else x
-
-
 def _cmd_modes(args):
-    from .dampers import devices
-    from .structure import mode_table
+    from gallopkit.structure.tuning import devices
+    from gallopkit.structure.bases import mode_table
 
     params = load_params(args.params, args.overrides)
     rows = mode_table(params)
@@ -91,7 +85,7 @@ def _cmd_modes(args):
 
 
 def _cmd_tune(args):
-    from .tuning import maximise
+    from gallopkit.structure.tuning import maximise
 
     params = load_params(args.params, args.overrides)
     r = maximise(params, args.damper, args.mode)
@@ -107,7 +101,8 @@ def _cmd_tune(args):
 
 
 def _cmd_critical(args):
-    from .system import critical_wind_speed, CASE_NAMES
+    from gallopkit.galloping.critical import critical_wind_speed
+    from gallopkit.galloping.system import CASE_NAMES
 
     if args.elements is not None:
         if args.solver != "fe":
@@ -122,7 +117,7 @@ def _cmd_critical(args):
     out = {}
     for c in cases:
         if args.solver == "fe":
-            from .fe import critical_wind_speed_fe
+            from gallopkit.fe.critical import critical_wind_speed_fe
 
             out[c] = critical_wind_speed_fe(params, c, elements=args.elements).as_dict()
         else:
@@ -157,8 +152,8 @@ def _fe_note(r):
 
 
 def _cmd_rose(args):
-    from .rose import DEFAULT_YAWS, parse_yaw_range, wind_rose
-    from .system import CASE_NAMES
+    from gallopkit.scaleout.rose import DEFAULT_YAWS, parse_yaw_range, wind_rose
+    from gallopkit.galloping.system import CASE_NAMES
 
     if args.case is not None and len(args.case) > 1:
         raise ParameterError(f"--case given {len(args.case)} times ({', '.join(args.case)}): a rose takes one case")
@@ -188,7 +183,8 @@ def _cmd_rose(args):
 
 
 def _cmd_eigenvalues(args):
-    from .dataset import eigenvalues, save
+    from gallopkit.galloping.spectrum import eigenvalues
+    from gallopkit.files.netcdf import save
 
     _cases(args)
     _output(args.output)
@@ -211,7 +207,7 @@ def _check_workers(args, lowest: int, note: str = "") -> None:
 
 
 def _cmd_sweep(args):
-    from .sweep import parse_vary, sweep
+    from gallopkit.scaleout.sweep import parse_vary, sweep
 
     _check_workers(args, 1)
     if args.case and len(args.case) > 1:
@@ -238,8 +234,8 @@ def _cmd_sweep(args):
 
 
 def _cmd_bridge(args):
-    from .bridges import load_bridge, run_bridge, summary_rows, summary_text
-    from .bridges.spec import cable_table_csv
+    from gallopkit.scaleout.bridges import load_bridge, run_bridge, summary_rows, summary_text
+    from gallopkit.scaleout.bridges.spec import cable_table_csv
 
     _check_workers(args, 0, " (0: in this process, no cluster)")
     bridge = load_bridge(args.params, args.overrides)
@@ -265,14 +261,14 @@ def _cmd_bridge(args):
 
 
 def _cmd_run(args):
-    from .workbook.pipeline import run
+    from gallopkit.workbook.pipeline import run
 
     return run(params_file=args.params, output=args.output, only=args.only, quick=args.quick)
 
 
 def build_parser():
     p = _Parser(prog="gallopkit", description="Galloping of stay cables with viscous dampers.")
-    from . import __version__
+    from gallopkit._version import __version__
 
     p.add_argument("--version", action="version", version=f"gallopkit {__version__}")
     sub = p.add_subparsers(dest="command", required=True, parser_class=_Parser)

@@ -511,7 +511,7 @@ def _main(argv: list[str] | None = None) -> int:
     import argparse
     import sys
 
-    from . import __version__
+    from gallopkit._version import __version__
 
     ap = argparse.ArgumentParser(prog="python -m gallopkit.references", description=__doc__.splitlines()[0])
     ap.add_argument("--cff", action="store_true", help="print CITATION.cff")

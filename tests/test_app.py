@@ -26,7 +26,7 @@ from pathlib import Path
 import pytest
 
 import gallopkit
-from gallopkit.params import with_overrides
+from gallopkit.parameters.overrides import with_overrides
 
 ROOT = Path(__file__).resolve().parents[1]
 NOTEBOOK = ROOT / "notebooks" / "explorer.ipynb"

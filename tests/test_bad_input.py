@@ -15,21 +15,12 @@ import pytest
 
 import gallopkit
 from gallopkit.cli import main
-from gallopkit.params import (
-    MAX_FE_ELEMENTS,
-    MAX_SWEEP_POINTS,
-    MAX_WIND_SPEEDS,
-    MAX_YAML_VALUES,
-    ParameterError,
-    Params,
-    apply_overrides,
-    check_sweep_points,
-    load_params,
-    params_to_yaml,
-    parse_params,
-    with_overrides,
-    _yaml_load,
-)
+from gallopkit.parameters.schema import MAX_FE_ELEMENTS, MAX_SWEEP_POINTS, MAX_WIND_SPEEDS, Params
+from gallopkit.parameters.yaml12 import MAX_YAML_VALUES, load_yaml as _yaml_load
+from gallopkit.parameters.messages import ParameterError
+from gallopkit.parameters.overrides import apply_overrides, with_overrides
+from gallopkit.parameters.validate import check_sweep_points, parse_params
+from gallopkit.parameters.load import load_params, params_to_yaml
 
 from conftest import PAPER, ROOT
 
@@ -431,8 +422,8 @@ def test_api_magnitudes(paper, key, value, pattern):
 def test_api_bounds_are_documented():
     for model, field in [("CableParams", "length"), ("CableParams", "tension"), ("WindParams", "angle"),
                          ("DamperParams", "coefficient"), ("WindParams", "air_density")]:
-        assert "allowed" in getattr(gallopkit.params, model).model_fields[field].description
-    assert gallopkit.params.allowed("cable.length") == "0.001 <= length <= 100000 [m]"
+        assert "allowed" in getattr(gallopkit.parameters.schema, model).model_fields[field].description
+    assert gallopkit.parameters.validate.allowed("cable.length") == "0.001 <= length <= 100000 [m]"
 
 
 def test_api_sizes(paper):
@@ -442,7 +433,7 @@ def test_api_sizes(paper):
             {"analysis.wind_speed.step": 0.01, "analysis.n_modes": 400})
     _raises(r"analysis\.n_modes = 1000000000", with_overrides, paper, {"analysis.n_modes": 10**9})
     _raises(r"at most 1000000 are allowed", check_sweep_points, {"cable.tension": 10**9})
-    from gallopkit.sweep import parse_vary
+    from gallopkit.scaleout.sweep import parse_vary
 
     _raises(r"COUNT = 1000000000000", parse_vary, [f"cable.tension=1:2:{10**12}"])
     # the limits leave the paper's study and its largest grids alone
@@ -476,9 +467,9 @@ def test_python_api_size_limits(paper):
     import numpy as np
 
     from gallopkit import eigenvalues
-    from gallopkit.sweep import sweep
-    from gallopkit.fe import critical_wind_speed_fe
-    from gallopkit.params import MAX_FE_ELEMENTS, MAX_SWEEP_POINTS, MAX_WIND_SPEEDS
+    from gallopkit.scaleout.sweep import sweep
+    from gallopkit.fe.critical import critical_wind_speed_fe
+    from gallopkit.parameters.schema import MAX_FE_ELEMENTS, MAX_SWEEP_POINTS, MAX_WIND_SPEEDS
 
     with pytest.raises(ParameterError, match=f"elements = {10**7}: .* to {MAX_FE_ELEMENTS}"):
         critical_wind_speed_fe(paper, elements=10**7)

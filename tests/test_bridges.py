@@ -17,14 +17,15 @@ import numpy as np
 import pytest
 
 import gallopkit
-from gallopkit.bridges import load_bridge, run_bridge
-from gallopkit.bridges.geometry import fan_stays
-from gallopkit.bridges.spec import FanGeometry
+from gallopkit.scaleout.bridges import load_bridge, run_bridge
+from gallopkit.scaleout.bridges.geometry import fan_stays
+from gallopkit.scaleout.bridges.geometry import FanGeometry
 from gallopkit.cli import main
-from gallopkit.criteria import scruton_number
-from gallopkit.params import ParameterError, parse_params
-from gallopkit.structure import mode_table
-from gallopkit.system import critical_wind_speed
+from gallopkit.galloping.criteria import scruton_number
+from gallopkit.parameters.messages import ParameterError
+from gallopkit.parameters.validate import parse_params
+from gallopkit.structure.bases import mode_table
+from gallopkit.galloping.critical import critical_wind_speed
 
 GALLOPKIT = Path(sys.executable).parent / "gallopkit"
 
@@ -189,7 +190,7 @@ def test_distributed_run_writes_the_file_of_the_in_process_run(small, tmp_path):
 
 def test_a_failed_stay_is_recorded_and_the_others_complete(small, monkeypatch):
     _, b, ds = small
-    from gallopkit.bridges import run
+    from gallopkit.scaleout.bridges import run
 
     real = run.solve_stay
 
@@ -322,7 +323,7 @@ def test_the_example_bridge_loads_with_80_stays():
 
 
 def test_the_scruton_limit_applies_to_the_planes_the_damper_law_acts_in(tmp_path):
-    from gallopkit.bridges.stay import damped_planes
+    from gallopkit.scaleout.bridges.stay import damped_planes
 
     assert damped_planes([{"plane": "y"}]) == [1] and damped_planes([{"plane": "x"}]) == [0]
     assert damped_planes([{"plane": "x"}, {"plane": "y"}]) == [0, 1]

@@ -13,8 +13,9 @@ import math
 import numpy as np
 import pytest
 
-from gallopkit import criteria
-from gallopkit.params import _yaml_load, load_params
+from gallopkit.galloping import criteria
+from gallopkit.parameters.yaml12 import load_yaml as _yaml_load
+from gallopkit.parameters.load import load_params
 from conftest import ROOT
 
 PARAMS = ROOT / "params"

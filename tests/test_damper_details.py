@@ -10,14 +10,14 @@ import numpy as np
 import pytest
 
 import gallopkit
-from gallopkit.dampers import Device, impedance, static_stiffness
-from gallopkit.devicemodes import DeviceProblem, _imaginary_axis_roots, device_modes
-from gallopkit.modes import (Modes, RootFindingError, asymptotic_device_wavenumbers, band_wavenumbers,
-                             damper_modes)
-from gallopkit.params import ParameterError
-from gallopkit.structure import cable_frames, mode_table
-from gallopkit.system import assemble
-from gallopkit.tuning import maximise
+from gallopkit.cable.dampers import Device, impedance, static_stiffness
+from gallopkit.cable.devicemodes import DeviceProblem, _imaginary_axis_roots, device_modes
+from gallopkit.cable.modes import (Modes, RootFindingError, asymptotic_device_wavenumbers, band_wavenumbers,
+    damper_modes)
+from gallopkit.parameters.messages import ParameterError
+from gallopkit.structure.bases import cable_frames, mode_table
+from gallopkit.galloping.system import assemble
+from gallopkit.structure.tuning import maximise
 
 PAPER = Path(__file__).resolve().parents[1] / "params" / "paper.yaml"
 Y = np.array([[0.0, 1.0]])
@@ -202,7 +202,7 @@ def test_internal_order():
 
 # --- M14: a branch delivered as its mirror image -conj(theta) is mapped back -------------
 def test_mirror_image_of_a_branch_is_mapped_back_without_the_audit(monkeypatch):
-    import gallopkit.devicemodes as dmod
+    import gallopkit.cable.devicemodes as dmod
 
     prob = DeviceProblem(1.0, 1.0, 1.0, (Device(0.08, 0.0, 4.0, stiffness=30.0),), Y)
     ref = dmod.solve(prob, 6)

@@ -15,12 +15,12 @@ import numpy as np
 import pytest
 
 import gallopkit
-from gallopkit.dampers import Device, impedance, impedance_difference, impedance_slope
-from gallopkit.devicemodes import DeviceProblem, _count, device_modes, solve
-from gallopkit.modes import asymptotic_device_wavenumbers, band_wavenumbers
-from gallopkit.params import ParameterError
-from gallopkit.structure import cable_frames, case_basis, mode_table
-from gallopkit.tuning import maximise
+from gallopkit.cable.dampers import Device, impedance, impedance_difference, impedance_slope
+from gallopkit.cable.devicemodes import DeviceProblem, _count, device_modes, solve
+from gallopkit.cable.modes import asymptotic_device_wavenumbers, band_wavenumbers
+from gallopkit.parameters.messages import ParameterError
+from gallopkit.structure.bases import cable_frames, case_basis, mode_table
+from gallopkit.structure.tuning import maximise
 
 PAPER = Path(__file__).resolve().parents[1] / "params" / "paper.yaml"
 Y = np.array([[0.0, 1.0]])
@@ -129,7 +129,7 @@ def test_every_root_is_counted_by_the_argument_principle(devs):
 
 
 def test_a_branch_lost_by_the_homotopy_is_restored_by_the_count(monkeypatch):
-    import gallopkit.devicemodes as dmod
+    import gallopkit.cable.devicemodes as dmod
 
     real = dmod._continue
 
@@ -177,7 +177,7 @@ def test_exact_viscous_optimum(a, eta_ref, zeta_ref):
 
 def test_maximise_is_the_coefficient_the_adapter_resolves():
     p = unit_params("dampers.0.position=0.05", "dampers.0.coefficient=maximise", "dampers.0.stiffness=4")
-    from gallopkit.dampers import devices
+    from gallopkit.structure.tuning import devices
 
     c = devices(p)[0].coefficient
     r = maximise(unit_params("dampers.0.position=0.05", "dampers.0.stiffness=4"), 0, 1)
@@ -190,7 +190,7 @@ def test_maximise_is_the_coefficient_the_adapter_resolves():
 # ---------------------------------------------------------------------------------------
 # the asymptotic rule (Eq. D7)
 def test_asymptotic_rule_is_eq13_for_the_dashpot():
-    from gallopkit.modes import asymptotic_wavenumbers
+    from gallopkit.cable.modes import asymptotic_wavenumbers
 
     d = Device(0.03, 0.0, 7.0)
     assert np.allclose(asymptotic_device_wavenumbers(d, 1.0, 1.0, 1.0, 8), asymptotic_wavenumbers(0.03, 7.0, 8),
@@ -321,7 +321,7 @@ def test_paper_cases_refuse_an_inclined_device():
 
 def test_the_galloping_system_reads_only_the_basis(monkeypatch):
     """assemble takes a ModalBasis and never looks at params.dampers."""
-    from gallopkit.system import assemble
+    from gallopkit.galloping.system import assemble
 
     p = gallopkit.load_params(PAPER, ["analysis.modal_method=exact", "analysis.n_modes=4"])
     basis = case_basis(p, "full")

@@ -14,9 +14,10 @@ import numpy as np
 import pytest
 
 import gallopkit
-from gallopkit.fe import critical_wind_speed_fe, fe_eigenvalues
-from gallopkit.structure import cable_frames
-from gallopkit.system import critical_wind_speed
+from gallopkit.fe.critical import critical_wind_speed_fe
+from gallopkit.fe.eigen import fe_eigenvalues
+from gallopkit.structure.bases import cable_frames
+from gallopkit.galloping.critical import critical_wind_speed
 
 PAPER = Path(__file__).resolve().parents[1] / "params" / "paper.yaml"
 T, D = 3.69e6, 0.08 * 215.11  # tension [N] and damper distance [m] of the paper's cable

@@ -11,9 +11,12 @@ import pytest
 import scipy.linalg
 
 from gallopkit import fe
-from gallopkit.modes import cable_modes, non_oscillatory_wavenumber
-from gallopkit.params import load_params
-from gallopkit.system import CriticalSpeed, critical_wind_speed
+from gallopkit.cable.modes import cable_modes, non_oscillatory_wavenumber
+from gallopkit.parameters.load import load_params
+from gallopkit.galloping.results import CriticalSpeed
+from gallopkit.galloping.critical import critical_wind_speed
+from gallopkit.galloping.onset import quadratic_hump
+from gallopkit.structure import cablefe
 
 PAPER = Path(__file__).resolve().parents[1] / "params" / "paper.yaml"
 
@@ -126,7 +129,7 @@ def test_aero_integration_with_a_table_and_an_oblique_wind():
     p = load_params(PAPER, {"wind.angle": 30.0, "aerodynamics.along_cable": rows, "wind.profile": "power",
                             "wind.exponent": 0.16, "dampers.0.coefficient": 30000.0,
                             "dampers.0.position": 0.05})
-    breaks, _ = fe.segment_counts(p, 100)
+    breaks, _ = cablefe.segment_counts(p, 100)
     assert 0.5 * p.cable.length in breaks and 0.05 * p.cable.length in breaks
     f = fe.critical_wind_speed_fe(p, n_modes=16)
     m = critical_wind_speed(p, "full", n_modes=16, method="exact")
@@ -209,8 +212,5 @@ def test_search_sees_a_growth_rate_peaking_between_two_steps():
     """Reference: the quadratic through (0, -1), (1, -0.1), (3, -1.0) peaks at +0.0125 at
     U = 1.5, so the bracketing search must halve that step; through (0, -1), (1, -0.1),
     (3, -1.5) it stays below zero (peak -0.037)."""
-    def e(re):
-        return fe._Eigen(np.array([re + 3.0j]), np.array(["y"]))
-
-    assert fe._hump((0.0, e(-1.0)), (1.0, e(-0.1)), (3.0, e(-1.0)))
-    assert not fe._hump((0.0, e(-1.0)), (1.0, e(-0.1)), (3.0, e(-1.5)))
+    assert quadratic_hump(0.0, np.array([-1.0]), 1.0, np.array([-0.1]), 3.0, np.array([-1.0]))
+    assert not quadratic_hump(0.0, np.array([-1.0]), 1.0, np.array([-0.1]), 3.0, np.array([-1.5]))

@@ -17,9 +17,11 @@ import pytest
 import scipy.linalg
 from scipy.optimize import minimize_scalar
 
-from gallopkit import fe, onset
+from gallopkit import fe
+from gallopkit.galloping import onset
 from gallopkit.cli import main
-from gallopkit.params import load_params, with_overrides
+from gallopkit.parameters.load import load_params
+from gallopkit.parameters.overrides import with_overrides
 
 from conftest import PAPER
 

@@ -17,10 +17,13 @@ import pytest
 import scipy.optimize as so
 
 import gallopkit
-from gallopkit import cablefe, fe, system, tuning
-from gallopkit.femodes import fe_frames
-from gallopkit.params import ParameterError, with_overrides
-from gallopkit.structure import case_basis, mode_table
+from gallopkit.structure import cablefe, tuning
+from gallopkit import fe
+from gallopkit.galloping import critical as system
+from gallopkit.structure.bases import fe_frames
+from gallopkit.parameters.messages import ParameterError
+from gallopkit.parameters.overrides import with_overrides
+from gallopkit.structure.bases import case_basis, mode_table
 
 PAPER = Path(__file__).resolve().parents[1] / "params" / "paper.yaml"
 UNIT = ["cable.length=1", "cable.tension=1", "cable.mass_per_length=1", "cable.width=0.01", "cable.inclination=0",

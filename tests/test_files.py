@@ -14,8 +14,8 @@ import pytest
 import xarray as xr
 
 import gallopkit
-from gallopkit import dataset
-from gallopkit.dataset import FileIntegrityError, ForeignFileError, open_dataset, save, verify
+from gallopkit import files as dataset
+from gallopkit.files.netcdf import FileIntegrityError, ForeignFileError, open_dataset, save, verify
 
 from conftest import PAPER
 
@@ -303,7 +303,7 @@ def test_strings_are_stored_fixed_width(ds, tmp_path):
 @pytest.mark.parametrize("kind", ["fifo", "symlink", "directory"])
 def test_save_and_the_cli_refuse_a_target_that_is_not_a_regular_file(ds, tmp_path, kind):
     from gallopkit.cli import _output
-    from gallopkit.params import ParameterError
+    from gallopkit.parameters.messages import ParameterError
 
     target = tmp_path / "target"
     if kind == "fifo":
@@ -336,7 +336,7 @@ def stat_is(path, test: str) -> bool:
 
 def test_a_device_is_refused_without_writing_to_it():
     from gallopkit.cli import _output
-    from gallopkit.params import ParameterError
+    from gallopkit.parameters.messages import ParameterError
     import stat
 
     if not os.path.exists("/dev/null") or not stat.S_ISCHR(os.stat("/dev/null").st_mode):

@@ -18,7 +18,7 @@ import numpy as np
 import pytest
 
 import gallopkit
-from gallopkit import dataset
+from gallopkit import files as dataset
 
 from test_pipeline import GOOD, PAPER, _notebook
 
@@ -223,7 +223,7 @@ def test_interrupted_sweeps_resume_to_the_bytes_of_an_uninterrupted_one(tmp_path
 
     from distributed import LocalCluster
 
-    from gallopkit.sweep import parse_vary, sweep
+    from gallopkit.scaleout.sweep import parse_vary, sweep
 
     ref = tmp_path / "ref.nc"
     with LocalCluster(n_workers=1, threads_per_worker=1, processes=False, dashboard_address=":0") as c:

@@ -7,20 +7,9 @@ import numpy as np
 import pytest
 from hypothesis import given, settings, strategies as st
 
-from gallopkit.modes import (
-    SELF_ORTHOGONALITY_MIN,
-    Modes,
-    RootFindingError,
-    asymptotic_wavenumbers,
-    band_wavenumbers,
-    cable_modes,
-    damper_modes,
-    exact_wavenumbers,
-    frequency_equation,
-    non_oscillatory_wavenumber,
-    optimal_coefficient,
-    self_orthogonality,
-)
+from gallopkit.cable.modes import (SELF_ORTHOGONALITY_MIN, Modes, RootFindingError, asymptotic_wavenumbers,
+    band_wavenumbers, cable_modes, damper_modes, exact_wavenumbers, frequency_equation, non_oscillatory_wavenumber,
+    optimal_coefficient, self_orthogonality)
 
 import reference
 

@@ -19,8 +19,8 @@ import pytest
 from hypothesis import assume, example, given, settings, strategies as st
 
 import gallopkit
-from gallopkit.fe import critical_wind_speed_fe
-from gallopkit.modes import RootFindingError
+from gallopkit.fe.critical import critical_wind_speed_fe
+from gallopkit.cable.modes import RootFindingError
 
 PAPER = Path(__file__).resolve().parents[1] / "params" / "paper.yaml"
 N = 10
@@ -30,7 +30,7 @@ TOL = 1e-3  # the agreement asked of every layout (0.1 %)
 def _params(a, eta, n_modes=N):
     p = gallopkit.load_params(PAPER, {"analysis.modal_method": "exact", "analysis.n_modes": n_modes,
                                       "dampers.0.position": a, "analysis.wind_speed.stop": 300.0})
-    return gallopkit.params.with_overrides(p, {"dampers.0.coefficient": eta * p.cable.impedance})
+    return gallopkit.parameters.overrides.with_overrides(p, {"dampers.0.coefficient": eta * p.cable.impedance})
 
 
 def _compare(a, eta, tol=TOL, *, drawn=True):

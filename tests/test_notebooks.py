@@ -22,7 +22,7 @@ import nbformat
 import numpy as np
 import pytest
 
-from gallopkit.dataset import open_dataset
+from gallopkit.files.netcdf import open_dataset
 from gallopkit.workbook import NOTEBOOKS_DIR as NB_DIR
 from gallopkit.workbook import PAPER_PARAMS as PAPER
 from gallopkit.workbook import pipeline, read_table
@@ -292,9 +292,9 @@ def test_real_cables_against_the_taut_string(executed):
 
 def test_wind_direction_against_the_papers_wind(executed, tmp_path):
     from gallopkit import load_params
-    from gallopkit.params import with_overrides
-    from gallopkit.system import critical_wind_speed
-    from gallopkit.windgeometry import wind_geometry
+    from gallopkit.parameters.overrides import with_overrides
+    from gallopkit.galloping.critical import critical_wind_speed
+    from gallopkit.aerodynamics.geometry import wind_geometry
 
     out = executed("wind_direction")
     s = _summary(out)
@@ -330,9 +330,10 @@ def test_wind_direction_against_the_papers_wind(executed, tmp_path):
     assert any("only a measured table" in c.source for c in nb.cells if c.cell_type == "markdown")
 
 def test_dry_galloping_outputs(executed, tmp_path):
-    from gallopkit import criteria, load_params
-    from gallopkit.params import with_overrides
-    from gallopkit.system import critical_wind_speed
+    from gallopkit.galloping import criteria
+    from gallopkit import load_params
+    from gallopkit.parameters.overrides import with_overrides
+    from gallopkit.galloping.critical import critical_wind_speed
 
     out = executed("dry_galloping")
     s = _summary(out)

@@ -4,7 +4,10 @@ import sys
 
 import pytest
 import gallopkit
-from gallopkit.params import ParameterError, _yaml_load, apply_overrides, parse_params
+from gallopkit.parameters.messages import ParameterError
+from gallopkit.parameters.yaml12 import load_yaml as _yaml_load
+from gallopkit.parameters.overrides import apply_overrides
+from gallopkit.parameters.validate import parse_params
 
 from conftest import PAPER
 
@@ -155,12 +158,12 @@ def test_cli_bad_input_exit_2_no_traceback(args, pattern):
 # ---------------------------------------------------------------------------------------
 # The optional reference: block
 def test_reference_block_is_optional_and_validated(paper):
-    from gallopkit.params import with_overrides
+    from gallopkit.parameters.overrides import with_overrides
 
     assert paper.reference is not None and paper.reference.critical_wind_speed["1.i"] == 70.0
     bare = paper.model_dump(mode="json")
     bare.pop("reference")
-    from gallopkit.params import parse_params
+    from gallopkit.parameters.validate import parse_params
 
     assert parse_params(bare).reference is None  # files with today's keys keep working
     for key, value, pattern in (
@@ -181,7 +184,7 @@ def test_reference_block_follows_the_inputs_it_was_published_for(paper_path):
     # another cable, damper or wind is not the published study: the block goes
     for key in ("cable.length=150", "dampers.0.position=0.05", "wind.air_density=1.2"):
         assert gallopkit.load_params(paper_path, [key]).reference is None, key
-    from gallopkit.params import with_overrides
+    from gallopkit.parameters.overrides import with_overrides
 
     assert with_overrides(p, {"dampers.0.stiffness": 1e4}).reference is None
     # other coefficients: only the statements keyed by their own coefficient set remain

@@ -11,7 +11,7 @@ import nbformat
 import pytest
 from nbformat.v4 import new_code_cell, new_markdown_cell, new_notebook
 
-from gallopkit import __version__
+from gallopkit._version import __version__
 from gallopkit.workbook import pipeline
 from gallopkit.cli import main
 
@@ -133,7 +133,7 @@ def test_concurrent_replaces_in_one_folder_stay_whole(tmp_path):
     """The replace step under stress: many replaces of one results folder at once."""
     from concurrent.futures import ThreadPoolExecutor
 
-    from gallopkit.dataset import folder_lock, temporary_folder
+    from gallopkit.files.temporaries import folder_lock, temporary_folder
 
     out = tmp_path / "results"
     out.mkdir()
@@ -160,7 +160,7 @@ def test_two_runs_into_one_folder_take_turns(workbook, tmp_path):
     import sys
     import time
 
-    from gallopkit.dataset import folder_lock
+    from gallopkit.files.temporaries import folder_lock
 
     (workbook / "bad.ipynb").unlink()
     for k in range(2):

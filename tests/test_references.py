@@ -82,7 +82,7 @@ def test_short_forms():
 
 
 def test_the_paper_and_the_artefacts_cite_from_the_module():
-    from gallopkit import dataset
+    from gallopkit import files as dataset
 
     assert paper.PAPER_CITATION == references.full(references.PAPER_KEY)
     assert paper.PAPER_TITLE == references.REFERENCES[references.PAPER_KEY].title

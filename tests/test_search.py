@@ -5,10 +5,11 @@ import numpy as np
 import pytest
 
 import gallopkit
-import gallopkit.modes as gm
-import gallopkit.system as gs
-from gallopkit.modes import band_wavenumbers, carry_roots, exact_wavenumbers
-from gallopkit.system import assemble, critical_wind_speed
+import gallopkit.cable.modes as gm
+import gallopkit.galloping.critical as gs
+from gallopkit.cable.modes import band_wavenumbers, carry_roots, exact_wavenumbers
+from gallopkit.galloping.system import assemble
+from gallopkit.galloping.critical import critical_wind_speed
 
 from conftest import PAPER, ROOT
 
@@ -84,7 +85,7 @@ def test_speed_zero_and_stable_in_range_as_the_march(paper):
 
 def test_the_accepted_point_passed_the_hump_test_on_its_interval(monkeypatch):
     """(H4): the Hermite test runs on [lo, U_c] of the accepted onset (a spy on it)."""
-    import gallopkit.onset as go
+    import gallopkit.galloping.onset as go
 
     calls = []
     true = go.hermite_hump

@@ -8,8 +8,8 @@ import pytest
 import xarray as xr
 
 from gallopkit import workbook
-from gallopkit.params import ParameterError
-from gallopkit.system import critical_wind_speed
+from gallopkit.parameters.messages import ParameterError
+from gallopkit.galloping.critical import critical_wind_speed
 
 
 def test_quick_wind_speeds_keep_the_range(paper):
@@ -253,7 +253,7 @@ def wind_dir(paper):
 
 
 def test_wind_direction_at_yaw_90_is_the_papers_wind_exactly(paper, wind_dir):
-    from gallopkit.params import with_overrides
+    from gallopkit.parameters.overrides import with_overrides
     from gallopkit.workbook.studies.wind_direction import ANALYSES
 
     ds = wind_dir
@@ -273,7 +273,7 @@ def test_wind_direction_at_yaw_90_is_the_papers_wind_exactly(paper, wind_dir):
 def test_wind_direction_geometry_is_windgeometrys(paper, wind_dir):
     import math
 
-    from gallopkit.windgeometry import wind_geometry
+    from gallopkit.aerodynamics.geometry import wind_geometry
 
     ds = wind_dir
     theta = paper.cable.inclination
@@ -364,7 +364,7 @@ def test_dry_galloping_control_without_reynolds_terms_is_stable(dry_yaw):
 
 
 def test_dry_galloping_yaw_90_is_critical_wind_speed(dry, dry_yaw):
-    from gallopkit.params import with_overrides
+    from gallopkit.parameters.overrides import with_overrides
 
     for a, case in (("full", "full"), ("2.ii", "2.ii")):
         cs = critical_wind_speed(with_overrides(dry, {"analysis.modal_method": "exact"}), case)
@@ -375,7 +375,7 @@ def test_dry_galloping_yaw_90_is_critical_wind_speed(dry, dry_yaw):
 
 
 def test_dry_galloping_unstable_at_start_is_a_flag_not_a_speed(dry):
-    from gallopkit.params import with_overrides
+    from gallopkit.parameters.overrides import with_overrides
 
     p = with_overrides(dry, {"analysis.wind_speed.start": 25.0})  # inside the crisis, above the onset
     ds = workbook.dry_galloping_damping(p, damping_ratios=[0.0005], analyses=["full"], fe_check=False)
@@ -397,7 +397,7 @@ def test_dry_galloping_damping_raises_the_onset(dry):
 
 
 def test_dry_galloping_onset_sits_in_the_crisis(dry):
-    from gallopkit import aero
+    from gallopkit.aerodynamics import aero
 
     r = workbook.dry_galloping_reynolds(dry)
     a = r.attrs
@@ -413,7 +413,7 @@ def test_dry_galloping_onset_sits_in_the_crisis(dry):
 
 
 def test_dry_galloping_criteria_are_gallopkits_functions(dry, paper):
-    from gallopkit import criteria
+    from gallopkit.galloping import criteria
 
     c = workbook.dry_galloping_criteria(dry, paper)
     t = workbook.dry_galloping_table(c)
@@ -491,7 +491,7 @@ def _by_hand_scruton_failures(ds, planes, n_checked, limit):
 
 
 def test_bridge_quick_keeps_the_shortest_and_the_longest(quick_bridge):
-    from gallopkit.bridges import load_bridge
+    from gallopkit.scaleout.bridges import load_bridge
 
     full = load_bridge(workbook.EXAMPLE_BRIDGE)
     lengths = [s.cable["length"] for s in full.stays]

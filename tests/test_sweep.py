@@ -7,9 +7,9 @@ import pytest
 import xarray as xr
 
 import gallopkit
-from gallopkit.params import ParameterError
-from gallopkit.sweep import parse_vary, sweep
-from gallopkit.system import critical_wind_speed
+from gallopkit.parameters.messages import ParameterError
+from gallopkit.scaleout.sweep import parse_vary, sweep
+from gallopkit.galloping.critical import critical_wind_speed
 
 from conftest import PAPER
 
@@ -134,7 +134,7 @@ def test_a_failing_point_is_recorded_and_the_rest_kept(inproc, tmp_path, capfd):
         assert float(ds.critical_wind_speed[i, j]) == critical_wind_speed(q, "1.ii").speed
     ds.close()
     assert "1 of 4 point(s) failed" in capfd.readouterr().err
-    assert gallopkit.dataset.verify(tmp_path / "f.nc") == "checksums"
+    assert gallopkit.files.verify(tmp_path / "f.nc") == "checksums"
     back = gallopkit.open(tmp_path / "f.nc")
     assert back.status.dtype == np.int8 and str(back.failure_reason.values[0, 1]) == reason
 
@@ -156,8 +156,8 @@ def test_a_refused_first_point_is_recorded_too(inproc, capfd):
 def test_a_root_finder_failure_in_memory(inproc, monkeypatch, capfd):
     """Any exception of one point's computation (here the root finder's, monkeypatched into
     the in-process worker) fails that point only."""
-    from gallopkit import system
-    from gallopkit.modes import RootFindingError
+    from gallopkit.galloping import critical as system
+    from gallopkit.cable.modes import RootFindingError
 
     real = system.critical_wind_speed
 
@@ -180,7 +180,7 @@ GRID = {"dampers.0.position": np.linspace(0.03, 0.09, 6)}
 
 def _interrupted_sweep(p, out, monkeypatch, scheduler, case="1.ii"):
     """A sweep that stops (KeyboardInterrupt) after computing its slabs, before the file."""
-    from gallopkit import sweep as sweep_module
+    from gallopkit.scaleout import sweep as sweep_module
 
     def stop(*args, **kw):
         raise KeyboardInterrupt

@@ -8,9 +8,12 @@ import pytest
 import xarray as xr
 
 import gallopkit
-from gallopkit.params import ParameterError, with_overrides
-from gallopkit.system import assemble, closed_form_case2, critical_wind_speed
-from gallopkit import aero
+from gallopkit.parameters.messages import ParameterError
+from gallopkit.parameters.overrides import with_overrides
+from gallopkit.galloping.system import assemble
+from gallopkit.galloping.closed_form import closed_form_case2
+from gallopkit.galloping.critical import critical_wind_speed
+from gallopkit.aerodynamics import aero
 
 from conftest import PAPER
 

@@ -14,7 +14,7 @@ import numpy as np
 import pytest
 
 import gallopkit
-from gallopkit import aero, wind
+from gallopkit.aerodynamics import aero, wind
 
 PAPER = Path(__file__).resolve().parents[1] / "params" / "paper.yaml"
 

@@ -13,10 +13,13 @@ import math
 import numpy as np
 import pytest
 
-from gallopkit import aero, fe, system
+from gallopkit.aerodynamics import aero
+from gallopkit import fe
+from gallopkit.galloping import critical as system
 from gallopkit.cli import main
-from gallopkit.params import ParameterError, with_overrides
-from gallopkit.windgeometry import geometry, wind_geometry
+from gallopkit.parameters.messages import ParameterError
+from gallopkit.parameters.overrides import with_overrides
+from gallopkit.aerodynamics.geometry import geometry, wind_geometry
 
 from conftest import PAPER
 

@@ -12,8 +12,13 @@ import math
 import numpy as np
 import pytest
 
-from gallopkit import aero, fe, system
-from gallopkit.params import ParameterError, load_params, read_coefficient_table, with_overrides
+from gallopkit.aerodynamics import aero
+from gallopkit import fe
+from gallopkit.galloping import critical as system
+from gallopkit.parameters.messages import ParameterError
+from gallopkit.parameters.load import load_params
+from gallopkit.parameters.tables import read_coefficient_table
+from gallopkit.parameters.overrides import with_overrides
 
 
 def _table_from_constants(a, alphas=np.linspace(-30.0, 30.0, 13), reynolds=None):
@@ -61,7 +66,7 @@ def test_the_angle_of_attack_follows_the_flow_angle(paper):
     """With a table, alpha = section_angle + chi: at yaw 60 deg (chi = -11.17 deg) the table
     at section angle 0 equals the constants taken at alpha = -11.17 deg."""
     q = with_overrides(_with_table(paper, _table_from_constants(paper.aerodynamics)), {"wind.yaw": 60.0})
-    from gallopkit.windgeometry import geometry
+    from gallopkit.aerodynamics.geometry import geometry
 
     chi = geometry(q).flow_angle
     a = paper.aerodynamics

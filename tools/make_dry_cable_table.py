@@ -13,7 +13,7 @@ The table is the published curve fit of P. Sharpe's repository CylinderDragFits 
 A is the subcritical fit, B the supercritical one, s the logistic blend between them. The
 fit's own derivative (:func:`log10_drag_slope`, differentiated here by hand and checked
 against finite differences in tests/test_criteria.py) gives ``Re dC_D/dRe = C_D dlog10C_D/dx``
-and the drag-crisis parameter ``2 C_D + Re dC_D/dRe`` (:func:`gallopkit.criteria.drag_crisis_parameter`).
+and the drag-crisis parameter ``2 C_D + Re dC_D/dRe`` (:func:`gallopkit.galloping.criteria.drag_crisis_parameter`).
 
 Run ``python tools/make_dry_cable_table.py`` to rewrite the file; ``--check`` only compares.
 tests/test_criteria.py checks that the file equals :func:`table_text` byte for byte.

@@ -19,9 +19,11 @@ import math
 
 import numpy as np
 
-from .params import ParameterError, Params
+from gallopkit.parameters.messages import ParameterError
+from gallopkit.parameters.schema import Params
 
 __all__ = [
+    "reynolds_search_start",
     "damping_coefficient_matrix",
     "damping_matrix_with_reynolds",
     "quasi_steady_force",
@@ -217,8 +219,8 @@ def is_linear(params: Params) -> bool:
 def reynolds_range(params: Params, z, speeds) -> tuple[float, float]:
     """The smallest and largest Reynolds number U_N(z) b(z)/nu over the points z [m] and the
     reference speeds `speeds` [m/s] (docs/theory.md (W4))."""
-    from . import wind
-    from .windgeometry import geometry
+    from gallopkit.aerodynamics import wind
+    from gallopkit.aerodynamics.geometry import geometry
 
     g = geometry(params)
     t = coefficient_table(params)
@@ -236,8 +238,8 @@ def flow_along(params: Params, z, wind_speed: float | None = None) -> dict[str, 
     :math:`\tfrac12\rho\,\mathrm{profile}\,b\,\mathbf C`: the force per length is it times
     :math:`-U_e\dot{\mathbf q}` (:func:`damping_density`). For a table with a Reynolds column
     C depends on `wind_speed` [m/s] (> 0, required), through Re = U_N b/ν (:func:`is_linear`)."""
-    from . import wind
-    from .windgeometry import geometry
+    from gallopkit.aerodynamics import wind
+    from gallopkit.aerodynamics.geometry import geometry
 
     g = geometry(params)
     profile = wind.profile_shape(params, z) * g.normal_fraction
@@ -278,8 +280,8 @@ def coefficients_along(params: Params, z) -> dict[str, np.ndarray]:
     if t is not None:
         if t.has_re:
             raise ParameterError("aerodynamics.table depends on the Reynolds number, so the coefficients depend on "
-                                 "the wind speed: use gallopkit.aero.flow_along(params, z, wind_speed)")
-        from .windgeometry import geometry
+                                 "the wind speed: use gallopkit.aerodynamics.aero.flow_along(params, z, wind_speed)")
+        from gallopkit.aerodynamics.geometry import geometry
 
         co = t.evaluate(a.section_angle + geometry(params).flow_angle)
         out = {k: np.full(z.shape, float(co[k])) for k in ("drag", "lift", "drag_slope", "lift_slope")}
@@ -300,7 +302,9 @@ def coefficients_along(params: Params, z) -> dict[str, np.ndarray]:
 
 
 def den_hartog(drag, lift_slope):
-    """Glauert-Den Hartog coefficient :math:`C_d + C_l'` (Eq. 40); negative gallops."""
+    """Glauert-Den Hartog criterion value :math:`C_d + C_l'` (Eq. 40); negative gallops. Its
+    negative is the EN-style galloping factor :math:`a_G`, > 0 unstable
+    (:func:`gallopkit.galloping.criteria.galloping_factor`, which checks its inputs)."""
     return np.asarray(drag) + np.asarray(lift_slope)
 
 
@@ -317,3 +321,21 @@ def coupled_2dof(C) -> np.ndarray:
     tr = C[..., 0, 0] + C[..., 1, 1]
     det = C[..., 0, 0] * C[..., 1, 1] - C[..., 0, 1] * C[..., 1, 0]
     return np.real(tr - np.sqrt((tr * tr - 4.0 * det).astype(complex)))
+
+def reynolds_search_start(params: Params, z: np.ndarray) -> float:
+    """The lowest reference speed the search of a Reynolds-dependent table starts from:
+    ``analysis.wind_speed.start`` (> 0), with the table covering every Reynolds number over
+    the cable from it to ``stop`` (docs/theory.md (W6)); else a ParameterError naming both."""
+    ws = params.analysis.wind_speed
+    if not ws.start > 0.0:
+        raise ParameterError(
+            "analysis.wind_speed.start = 0: a Reynolds-dependent coefficient table needs a start > 0 (at rest the "
+            "Reynolds number is 0, outside any table); the critical speed is searched from start to stop")
+    lo, hi = reynolds_range(params, z, [ws.start, ws.stop])
+    t = coefficient_table(params)
+    if lo < t.re_range[0] * (1 - 1e-12) or hi > t.re_range[1] * (1 + 1e-12):
+        raise ParameterError(
+            f"aerodynamics.table covers reynolds {t.re_range[0]:.4g} to {t.re_range[1]:.4g}, but the wind speeds "
+            f"{ws.start:g} to {ws.stop:g} m/s (analysis.wind_speed) give {lo:.4g} to {hi:.4g} over the cable; "
+            "nothing is extrapolated: narrow analysis.wind_speed or extend the table")
+    return float(ws.start)

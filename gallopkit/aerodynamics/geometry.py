@@ -22,9 +22,9 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-from .params import Params
+from gallopkit.parameters.schema import Params
 
-__all__ = ["WindGeometry", "geometry", "wind_geometry", "cosd", "sind"]
+__all__ = ["WindGeometry", "geometry", "wind_geometry", "cosd", "sind", "across_wind_plane"]
 
 
 def cosd(deg: float) -> float:
@@ -84,3 +84,8 @@ def geometry(params: Params) -> WindGeometry:
     if w.yaw is None:
         return WindGeometry(None, 90.0, 1.0, float(w.angle))
     return wind_geometry(params.cable.inclination, w.yaw)
+
+def across_wind_plane(angle_deg: float) -> str:
+    """The principal plane nearer to across-wind: 'y' for wind along x, 'x' for wind along y."""
+    b = math.radians(angle_deg)
+    return "y" if abs(math.cos(b)) >= abs(math.sin(b)) - 1e-12 else "x"

@@ -15,7 +15,7 @@ import math
 
 import numpy as np
 
-from .params import Params, check_log_profile
+from gallopkit.parameters.schema import Params, check_log_profile
 
 __all__ = ["height", "profile_shape", "check_profile", "height_along", "log_profile", "power_profile"]
 
@@ -48,7 +48,7 @@ def height(params: Params, z) -> np.ndarray:
 def check_profile(params: Params) -> None:
     """Reject a profile that is undefined on the cable (a log profile at or below z0).
 
-    :class:`~gallopkit.params.Params` refuses such a file when it is read; this guards
+    :class:`~gallopkit.parameters.schema.Params` refuses such a file when it is read; this guards
     parameter objects built with ``model_copy(update=...)``, which pydantic does not validate.
     """
     check_log_profile(params)

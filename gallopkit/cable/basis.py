@@ -15,24 +15,65 @@ one structural model, with
 
 :class:`ModalBasis` stacks the retained columns of its frames (a frame's modes, or their
 conjugates) into one basis with labels (dominant plane, structural index, conjugate). The
-galloping system (:func:`gallopkit.system.assemble`) reads only this object; it never sees a
+galloping system (:func:`gallopkit.galloping.system.assemble`) reads only this object; it never sees a
 damper's position, plane or law.
 """
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from typing import Protocol, runtime_checkable
 
 import numpy as np
 
-from .modes import quadrature
+from gallopkit.cable.modes import quadrature
 
-__all__ = ["ModalBasis", "PlaneFrame"]
+__all__ = ["Frame", "MeshFrame", "ModalBasis", "PlaneFrame", "VectorFrame"]
+
+
+class Frame(Protocol):
+    """The frame interface (module docstring): what every structural model provides for a set
+    of modes sharing one model. :class:`PlaneFrame`, :class:`VectorFrame`, the '.r' frame of
+    :mod:`gallopkit.structure.bases` and the FE frame of :mod:`gallopkit.structure.femodes`
+    implement it."""
+
+    method: str
+    eigenvalue: np.ndarray
+    n: np.ndarray
+    oscillatory: np.ndarray
+    pairs: tuple
+    kinks: list
+    kmax: float
+    length: float
+
+    @property
+    def planes(self) -> np.ndarray:
+        """Dominant plane of each mode, 'x' or 'y'."""
+
+    def vector_shape(self, z) -> np.ndarray:
+        """Shapes over z [m] in both planes, shape (nz, 2, k)."""
+
+    def gram(self, w, psi) -> np.ndarray:
+        """The modal constants (Eq. A.8, D5) as a (k, k) matrix from weights and shapes."""
+
+    def state_matrix(self) -> np.ndarray:
+        """diag(eigenvalue) but for the blocks of near-defective pairs."""
+
+
+@runtime_checkable
+class MeshFrame(Protocol):
+    """A frame whose shapes live on a finite-element mesh (FE modes): products of its shapes
+    are integrated on its elements' Gauss points rather than by the kink-split quadrature."""
+
+    elements: int
+
+    def element_quadrature(self, extra_breaks=()) -> tuple[np.ndarray, np.ndarray]:
+        """Nodes z [m] and weights [m] on the mesh's elements, split at `extra_breaks` too."""
 
 _UNIT = {"x": np.array([1.0, 0.0]), "y": np.array([0.0, 1.0])}
 
 
 class PlaneFrame:
-    """A one-plane modal set (:class:`gallopkit.modes.Modes` or its '.r' variant) acting
+    """A one-plane modal set (:class:`gallopkit.cable.modes.Modes` or its '.r' variant) acting
     along a unit vector of the cross-section (a principal plane, or an inclined device's
     direction and its normal)."""
 
@@ -70,7 +111,7 @@ class PlaneFrame:
 
 
 class VectorFrame:
-    """A modal set whose shapes may move in both planes (:class:`gallopkit.devicemodes.DeviceModes`)."""
+    """A modal set whose shapes may move in both planes (:class:`gallopkit.cable.devicemodes.DeviceModes`)."""
 
     def __init__(self, modes):
         self.modes = modes
@@ -128,7 +169,11 @@ class ModalBasis:
         The label by which case 2.ii pairs an x and a y mode when it neglects modal
         coupling; default the structural index n.
     pairing : str
-        'index' (by n, the paper's) or 'shape' (FE modes, :func:`gallopkit.structure.pair_by_shape`).
+        'index' (by n, the paper's) or 'shape' (FE modes, :func:`gallopkit.structure.bases.pair_by_shape`).
+    g : complex ndarray or None
+        The modal constants (diagonal of G) on the quadrature of a galloping system: set on
+        the system's own copy of the basis by :func:`gallopkit.galloping.system.assemble`,
+        None on a basis as built (the basis given to ``assemble`` is not written to).
     """
 
     blocks: list
@@ -188,7 +233,7 @@ class ModalBasis:
 
     def quadrature(self, extra_breaks=()):
         """Nodes z [m] and weights [m] for products of these shapes, split at every kink."""
-        own = [f for f in self.frames if hasattr(f, "element_quadrature")]
+        own = [f for f in self.frames if isinstance(f, MeshFrame)]
         if own:  # FE shapes: their elements' Gauss points (one mesh for every frame of a basis)
             return own[0].element_quadrature(extra_breaks)
         L = self.frames[0].length

@@ -15,18 +15,15 @@ its conjugate for the conjugate root), the whole in series with a bracket spring
 The paper's damper is the dashpot alone, :math:`K = c\lambda` (its Eq. 3).
 
 These are pure functions of arrays and numbers; :func:`devices` is the one adapter that
-turns validated :class:`~gallopkit.params.Params` into :class:`Device` objects.
+turns validated :class:`~gallopkit.parameters.schema.Params` into :class:`Device` objects.
 """
 from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-
 import numpy as np
 
-__all__ = ["Device", "impedance", "impedance_slope", "impedance_difference", "devices",
-           "static_stiffness"]
-
+__all__ = ["Device", "impedance", "impedance_slope", "impedance_difference", "static_stiffness"]
 
 def _core(lam, c, k, b, phi, half=None):
     """K0 = c lam + b lam^2 + k (1 + i phi sgn): sgn is that of Im lam, or `half` (+1: the
@@ -175,32 +172,3 @@ class Device:
         K = k * P + 0j
         K[2, 2] += self.support_stiffness
         return self.inertance * P, self.coefficient * P, K
-
-
-def devices(params, method: str | None = None) -> tuple[Device, ...]:
-    """The devices of a study, with each coefficient resolved into a number [N s/m].
-
-    ``'optimal'`` is the Krenk optimum of Eq. (42) for ``tuned_mode`` (as the paper);
-    ``'maximise'`` is the coefficient that maximises that mode's damping ratio with the
-    device's other properties as given (:func:`gallopkit.tuning.maximise`, with `method`,
-    default ``params.analysis.modal_method``).
-    """
-    from .modes import optimal_coefficient
-
-    cab = params.cable
-    out = []
-    for d in params.dampers:
-        c = d.coefficient
-        if c == "optimal":
-            c = optimal_coefficient(cab.tension, cab.mass_per_length, cab.length, d.position, d.tuned_mode)
-        elif c == "maximise":
-            c = math.nan  # resolved below, once the other devices are known
-        out.append(Device(float(d.position), float(d.angle), float(c), float(d.stiffness), float(d.inertance),
-                          d.support_stiffness, d.loss_factor))
-    for i, d in enumerate(params.dampers):
-        if d.coefficient == "maximise":
-            from .tuning import maximise
-
-            res = maximise(params, i, d.tuned_mode, method, _devices=tuple(out))
-            out[i] = out[i].with_coefficient(res.coefficient)
-    return tuple(out)

@@ -1,6 +1,6 @@
 r"""Exact complex modes of a taut cable with any point devices (docs/theory.md, Eqs. D3-D5).
 
-Non-dimensional as in :mod:`gallopkit.modes`: :math:`\zeta = z/L`, :math:`\theta = \beta L`,
+Non-dimensional as in :mod:`gallopkit.cable.modes`: :math:`\zeta = z/L`, :math:`\theta = \beta L`,
 :math:`\lambda = i\theta c_s/L`. Between devices the displacement is
 :math:`\mathbf q = \mathbf A\sin\theta\zeta + \mathbf B\cos\theta\zeta`; the state
 :math:`(\mathbf q, \mathbf w)`, :math:`\mathbf w = \mathbf q' L/\theta`, crosses a segment of
@@ -29,7 +29,7 @@ The roots are found in two stages that check each other:
    coordinate) is filled by subdividing the rectangle and counting each part until every
    missing root is isolated and polished by Newton.
 
-A count that cannot be closed raises :class:`~gallopkit.modes.RootFindingError`; nothing
+A count that cannot be closed raises :class:`~gallopkit.cable.modes.RootFindingError`; nothing
 is returned that was not found and counted.
 """
 from __future__ import annotations
@@ -40,9 +40,9 @@ from functools import cached_property
 
 import numpy as np
 
-from .dampers import Device
-from .dampers import _core as _core_impedance
-from .modes import RootFindingError, quadrature, with_inherent_damping
+from gallopkit.cable.dampers import Device
+from gallopkit.cable.dampers import _core as _core_impedance
+from gallopkit.cable.modes import RootFindingError, quadrature, with_inherent_damping
 
 __all__ = ["DeviceProblem", "DeviceModes", "device_modes", "characteristic"]
 
@@ -448,7 +448,7 @@ def _turned(d: Device, angle: float) -> Device:
 class DeviceModes:
     r"""Exact modes of one frame of a cable with point devices (Eqs. D3-D5).
 
-    Follows the frame protocol of :class:`gallopkit.basis.ModalBasis`: eigenvalues,
+    Follows the frame protocol of :class:`gallopkit.cable.basis.ModalBasis`: eigenvalues,
     vector shapes (nz, 2, n), modal constants g of Eq. (D5), labels and kinks.
     """
 

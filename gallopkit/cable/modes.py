@@ -905,7 +905,7 @@ class Modes:
     node_at_damper: np.ndarray
     structural_damping_ratio: float = 0.0
     pairs: tuple = ()
-    law: object = None  # a gallopkit.dampers.Device other than a dashpot (asymptotic modes only)
+    law: object = None  # a gallopkit.cable.dampers.Device other than a dashpot (asymptotic modes only)
     _cache: dict = field(default_factory=dict, repr=False, compare=False)
 
     # --- scalars --------------------------------------------------------------------
@@ -1067,52 +1067,6 @@ class Modes:
         # the device term K'(lambda) phi(d)^2 of Eq. (D5); c for the dashpot (Eq. A.8)
         slope = self.coefficient if self.law is None else self.law.slope(self.damper_eigenvalue)
         return 2.0 * m * lam * I2 + slope * self.damper_value() ** 2 + inherent
-
-    def as_real(self) -> "Modes":
-        """The '.r' simplification: keep the damped eigenvalues, use sin(n pi z/L) shapes.
-
-        Returns a basis whose ``shape`` is real while ``eigenvalue`` is this basis's, and
-        whose ``g`` is the classical :math:`2 m_n(\\lambda_n + \\zeta_n\\omega_n)`,
-        :math:`m_n = m\\int\\varphi_n^2 dz` (docs/theory.md (16)).
-        """
-        return RealShapeModes(self)
-
-
-class RealShapeModes:
-    """Damped eigenvalues of a basis with the taut-string real shapes (cases 1.i.r, 1.ii.r)."""
-
-    def __init__(self, base: Modes):
-        osc = base.oscillatory
-        self.base = base
-        self.plane = base.plane
-        self.length = base.length
-        self.mass_per_length = base.mass_per_length
-        self.position = None
-        self.n = base.n[osc]
-        self.eigenvalue = base.eigenvalue[osc]
-        self.n_modes = int(self.n.size)
-        self.oscillatory = np.ones(self.n_modes, bool)
-        self.theta = np.pi * self.n.astype(complex)
-        self.method = base.method + "-real-shapes"
-
-    def shape(self, z):
-        z = np.atleast_1d(np.asarray(z, dtype=float))
-        return np.sin(np.outer(z / self.length, self.n * np.pi)) + 0j
-
-    def quadrature(self, extra_breaks=()):
-        zeta, w = quadrature(list(extra_breaks), float(np.pi * self.n.max()))
-        return zeta * self.length, w * self.length
-
-    @property
-    def g(self):
-        return self.modal_constant(None)
-
-    def modal_constant(self, I2=None):
-        r"""Classical :math:`g_n = 2 m_n(\lambda_n + \zeta_n\omega_n)`, :math:`m_n = m L/2` (I2 unused)."""
-        lam = self.eigenvalue
-        m_n = self.mass_per_length * self.length / 2.0  # m * int sin^2 = m L / 2
-        zeta_omega = -lam.real
-        return 2.0 * m_n * (lam + zeta_omega)
 
 
 def damper_modes(length: float, tension: float, mass_per_length: float, position: float | None,

@@ -2,7 +2,7 @@
 
 The :class:`xarray.Dataset` of :func:`eigenvalues` has dimensions ``wind_speed`` (U(z_e) [m s-1]),
 ``case`` and ``mode`` (system modes numbered by frequency at zero wind, see
-:func:`gallopkit.system.zero_wind_order`, followed as continuous branches across wind
+:func:`gallopkit.galloping.critical.zero_wind_order`, followed as continuous branches across wind
 speed by eigenvector overlap, padded where a case has fewer modes).
 
 :func:`save` writes a dataset with checksums on every variable and :func:`open_dataset`
@@ -13,177 +13,24 @@ from __future__ import annotations
 
 import math
 import os
-import re
-import shutil
-import signal
-import socket
-import sys
-import tempfile
-import threading
-from contextlib import contextmanager
 from pathlib import Path
-
 import numpy as np
 import xarray as xr
+from gallopkit import references
+from gallopkit.parameters.messages import ParameterError
+from gallopkit.files.temporaries import remove_stale, temporary_beside
 
-from . import references
-from ._blas import single_blas_thread
-from .params import CASES, MAX_WIND_SPEEDS, ParameterError, Params, params_to_yaml
-from .system import assemble, critical_wind_speed, zero_wind_match, zero_wind_order, _track
-
-__all__ = ["eigenvalues", "save", "open_dataset", "verify", "FileIntegrityError", "ForeignFileError",
-           "PAPER_REFERENCE"]
+__all__ = ["save", "open_dataset", "verify", "FileIntegrityError", "ForeignFileError", "PAPER_REFERENCE"]
 
 #: The works every dataset cites (its ``reference`` attribute), from :mod:`gallopkit.references`
 #: (equations in docs/theory.md).
 PAPER_REFERENCE = "; ".join(references.full(key) for key in (references.PAPER_KEY, "krenk2000"))
 
 
-def _version() -> str:
-    from . import __version__
+def version() -> str:
+    from gallopkit._version import __version__
 
     return __version__
-
-
-@single_blas_thread
-def _track_grid(system, U: np.ndarray):
-    """Eigenvalues and dominant coordinates along U, columns ordered as system modes 1..n."""
-    grid = np.asarray(U, dtype=float)
-    start_at_zero = grid.size > 0 and grid[0] == 0.0
-    full = grid if start_at_zero else np.concatenate([[0.0], grid])
-    lam, V = np.linalg.eig(system.matrix(full))  # batched over speeds
-    n = system.size
-    # at U = 0, S is diagonal: the eigenvector of coordinate i is e_i (but for the 2x2 block
-    # of a near-defective pair, matched by eigenvalue)
-    if system.J is None:
-        i0 = np.argmax(np.abs(V[0]), axis=0)
-        order = np.empty(n, int)
-        order[i0] = np.arange(n)
-    else:
-        order = zero_wind_match(system, lam[0], V[0])
-    lam[0], V[0] = lam[0][order], V[0][:, order]
-    for k in range(1, full.size):
-        p = _track(V[k - 1], V[k])
-        lam[k], V[k] = lam[k][p], V[k][:, p]
-    numbering = zero_wind_order(system.Lambda)  # coordinate indices in system-mode order
-    lam, V = lam[:, numbering], V[:, :, numbering]
-    part = system.participation(V)  # (nU, n_coord, n_modes)
-    share_x = (part * (system.coords.plane == "x")[None, :, None]).sum(axis=1)
-    plane = np.where(share_x >= 0.5, "x", "y")
-    dominant = system.coords.n[np.argmax(part, axis=1)]
-    if not start_at_zero:
-        lam, plane, dominant = lam[1:], plane[1:], dominant[1:]
-    return lam, plane, dominant
-
-
-def eigenvalues(params: Params, cases=None, wind_speed=None) -> xr.Dataset:
-    """System eigenvalues of each case over the reference wind speed, and critical speeds.
-
-    Parameters
-    ----------
-    params : Params
-    cases : sequence of str, optional
-        Default ``params.analysis.cases``.
-    wind_speed : array_like, optional
-        U(z_e) [m/s], default the grid of ``params.analysis.wind_speed``; non-negative and
-        increasing.
-
-    Returns
-    -------
-    xarray.Dataset
-        dims (wind_speed, case, mode); variables ``eigenvalue`` [s-1] (complex),
-        ``growth_rate`` [s-1], ``frequency`` [Hz], ``damping_ratio``, ``dominant_plane``,
-        ``structural_mode``; per case ``critical_wind_speed`` [m s-1], ``critical_mode``,
-        ``critical_plane``, ``critical_frequency`` [Hz], ``critical_reduced_velocity``.
-        attrs record the parameters (YAML), gallopkit version, modal method, n_modes and
-        the paper reference.
-    """
-    cases = tuple(params.analysis.cases if cases is None else ([cases] if isinstance(cases, str) else cases))
-    for c in cases:
-        if c not in CASES:
-            raise ParameterError(f"case = {c!r}: allowed are {', '.join(CASES)}")
-    U = params.analysis.wind_speed.values() if wind_speed is None else np.asarray(wind_speed, dtype=float)
-    if U.ndim != 1 or not 0 < U.size <= MAX_WIND_SPEEDS:
-        raise ParameterError(f"wind_speed must be a 1-D array of 1 to {MAX_WIND_SPEEDS} speeds, got shape {U.shape}")
-    if not np.all(np.isfinite(U)) or (U < 0).any() or (np.diff(U) <= 0).any():
-        raise ParameterError("wind_speed must be finite, >= 0 and strictly increasing [m/s]")
-    systems = {c: assemble(params, c) for c in cases}
-    n_mode = max(s.size for s in systems.values())
-    nU, nC = U.size, len(cases)
-    lam = np.full((nU, nC, n_mode), np.nan + 1j * np.nan)
-    plane = np.full((nU, nC, n_mode), "", dtype=object)
-    smode = np.full((nU, nC, n_mode), -1, dtype=np.int32)
-    crit = {k: [] for k in ("speed", "mode", "plane", "frequency", "rv", "smode", "error")}
-    fe_modes = params.analysis.modal_method == "fe"
-    for j, c in enumerate(cases):
-        s = systems[c]
-        l_, p_, d_ = _track_grid(s, U)
-        lam[:, j, : s.size] = l_
-        plane[:, j, : s.size] = p_
-        smode[:, j, : s.size] = d_
-        cs = critical_wind_speed(params, c, system=s, estimate=fe_modes)
-        crit["error"].append(np.nan if cs.error_estimate is None else cs.error_estimate)
-        crit["speed"].append(np.nan if cs.speed is None else cs.speed)
-        crit["mode"].append(-1 if cs.system_mode is None else cs.system_mode)
-        crit["plane"].append(cs.plane or "")
-        crit["frequency"].append(np.nan if cs.frequency is None else cs.frequency)
-        crit["rv"].append(np.nan if cs.reduced_velocity is None else cs.reduced_velocity)
-        crit["smode"].append(-1 if cs.structural_mode is None else cs.structural_mode)
-    dims = ("wind_speed", "case", "mode")
-    absl = np.abs(lam)
-    with np.errstate(invalid="ignore", divide="ignore"):
-        zeta = -lam.real / absl
-    ds = xr.Dataset(
-        {
-            "eigenvalue": (dims, lam, {"units": "s-1", "long_name": "system eigenvalue lambda (e^{lambda t})"}),
-            "growth_rate": (dims, lam.real, {"units": "s-1", "long_name": "real part of the system eigenvalue"}),
-            "frequency": (dims, np.abs(lam.imag) / (2 * math.pi),
-                          {"units": "Hz", "long_name": "damped frequency |Im lambda| / 2 pi"}),
-            "damping_ratio": (dims, zeta, {"units": "1", "long_name": "damping ratio -Re lambda / |lambda|"}),
-            "dominant_plane": (dims, plane.astype(str),
-                               {"long_name": "plane with the larger modal participation ('' where padded)"}),
-            "structural_mode": (dims, smode, {"units": "1", "long_name": "n of the dominant structural mode",
-                                              "flag_values": -1, "flag_meanings": "padding"}),
-            "critical_wind_speed": ("case", np.array(crit["speed"], float),
-                                    {"units": "m s-1", "long_name": "critical mean wind speed U_cr(z_e), Eq. (31)"}),
-            "critical_mode": ("case", np.array(crit["mode"], np.int32),
-                              {"units": "1", "long_name": "system mode that goes unstable", "flag_values": -1,
-                               "flag_meanings": "stable_in_range"}),
-            "critical_structural_mode": ("case", np.array(crit["smode"], np.int32),
-                                         {"units": "1", "long_name": "dominant structural mode at onset",
-                                          "flag_values": -1, "flag_meanings": "stable_in_range"}),
-            "critical_plane": ("case", np.array(crit["plane"], dtype=str),
-                               {"long_name": "dominant plane at onset"}),
-            "critical_frequency": ("case", np.array(crit["frequency"], float),
-                                   {"units": "Hz", "long_name": "damped frequency at onset"}),
-            "critical_reduced_velocity": ("case", np.array(crit["rv"], float),
-                                          {"units": "1", "long_name": "reduced velocity U_cr(z_e) / (f b) at onset"}),
-            **({"critical_wind_speed_error": ("case", np.array(crit["error"], float), {
-                "units": "m s-1", "long_name": "FE modes: |U_cr(h/2) - U_cr(h)|, the mesh's error estimate "
-                                              "(docs/theory.md (F5))"})} if fe_modes else {}),
-        },
-        coords={
-            "wind_speed": ("wind_speed", U, {"units": "m s-1", "long_name": "mean wind speed at the reference height U(z_e)"}),
-            "case": ("case", np.array(cases, dtype=str), {"long_name": "analysis case (docs/theory.md, the cases table)"}),
-            "mode": ("mode", np.arange(1, n_mode + 1, dtype=np.int32),
-                     {"long_name": "system mode, numbered by frequency at zero wind"}),
-        },
-        attrs={
-            "title": f"gallopkit eigenvalues: {params.name}",
-            "params": params_to_yaml(params),
-            "gallopkit_version": _version(),
-            "modal_method": params.analysis.modal_method,
-            "n_modes": params.analysis.n_modes,
-            "search_limit_m_s": float(params.analysis.wind_speed.stop),
-            "reference": PAPER_REFERENCE,
-            "Conventions": "CF-1.10",
-            **({"fe_elements": int(max(f.elements for s in systems.values() for f in s.coords.frames
-                                       if hasattr(f, "elements"))),
-                "pairing_2ii": "x and y modes paired by shape (modal assurance criterion, docs/theory.md (F6))"}
-               if fe_modes else {}),
-        },
-    )
-    return ds
 
 
 # ---------------------------------------------------------------------------------------
@@ -579,169 +426,3 @@ def open_dataset(path, *, foreign: bool = False) -> xr.Dataset:
     for key in (CHECKSUMS_ATTR, CRC_ATTR):
         ds.attrs.pop(key, None)
     return ds
-
-
-# --- temporary files ---------------------------------------------------------------------
-#: ``.<target>.gallopkit-<host>-<pid>-<random>.tmp`` (or ``.old``): recognisable, so that a
-#: later run removes those of processes that are no longer alive, and only those.
-_TEMPORARY = re.compile(r"^\.(?P<name>.+)\.gallopkit-(?P<host>[A-Za-z0-9]*)-(?P<pid>\d+)-[A-Za-z0-9_]*\.(?:tmp|old)$")
-
-
-def _host() -> str:
-    return re.sub(r"[^A-Za-z0-9]", "", socket.gethostname())[:40]
-
-
-def temporary_prefix(name: str) -> str:
-    """Name prefix of this process's temporary files for the target `name`."""
-    return f".{name}.gallopkit-{_host()}-{os.getpid()}-"
-
-
-def _alive(pid: int) -> bool:
-    try:
-        os.kill(pid, 0)
-    except ProcessLookupError:
-        return False
-    except (PermissionError, OverflowError):
-        return True
-    return True
-
-
-def remove_stale(folder, name: str | None = None) -> list[Path]:
-    """Remove what killed gallopkit processes of this host left in `folder`: their
-    temporary files and folders (all, or those of the target `name`). Those of live
-    processes (a concurrent run) stay, and so does anything gallopkit did not name."""
-    host, removed = _host(), []
-    try:
-        entries = list(os.scandir(folder))
-    except OSError:
-        return removed
-    for e in entries:
-        m = _TEMPORARY.match(e.name)
-        if not m or m["host"] != host or (name is not None and m["name"] != name) or _alive(int(m["pid"])):
-            continue
-        try:
-            if e.is_dir(follow_symlinks=False):
-                shutil.rmtree(e.path)
-            else:
-                os.unlink(e.path)
-            removed.append(Path(e.path))
-        except OSError:
-            pass
-    return removed
-
-
-def _publishable_mode(path, directory: bool = False) -> None:
-    umask = os.umask(0)
-    os.umask(umask)
-    os.chmod(path, (0o777 if directory else 0o666) & ~umask)
-
-
-def temporary_beside(path: Path) -> str:
-    """A new empty file beside `path` for an atomic write (named by :func:`temporary_prefix`),
-    with the ordinary permissions of the umask (mkstemp alone would leave 0600 after the
-    final rename)."""
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=temporary_prefix(path.name), suffix=".tmp", dir=path.parent)
-    os.close(fd)
-    _publishable_mode(tmp)
-    return tmp
-
-
-def temporary_folder(folder: Path, name: str, suffix: str = ".tmp") -> Path:
-    """A new empty folder in `folder` for the target `name` (named by :func:`temporary_prefix`)."""
-    return Path(tempfile.mkdtemp(prefix=temporary_prefix(name), suffix=suffix, dir=folder))
-
-
-# --- folder locks ------------------------------------------------------------------------
-LOCK_NAME = ".gallopkit.lock"
-
-
-@contextmanager
-def folder_lock(folder):
-    """Hold the lock of `folder`: an exclusive ``flock`` on ``folder/.gallopkit.lock`` (the
-    file stays), so that gallopkit processes replacing results in one folder take turns; a
-    second one waits. A folder where the lock file cannot be created (read-only) is not
-    locked: nothing can be replaced in it either."""
-    try:
-        import fcntl
-    except ImportError:  # pragma: no cover - not POSIX
-        yield
-        return
-    try:
-        fd = os.open(Path(folder) / LOCK_NAME, os.O_RDWR | os.O_CREAT | os.O_CLOEXEC, 0o666)
-    except OSError:
-        yield
-        return
-    try:
-        fcntl.flock(fd, fcntl.LOCK_EX)
-        yield
-    finally:
-        os.close(fd)
-
-
-# --- interrupts --------------------------------------------------------------------------
-class _Interrupts:
-    installed = False
-    critical = 0
-    pending: int | None = None
-    interrupted = False
-
-
-_INTERRUPTS = _Interrupts()
-
-
-def _raise_for(signum: int):
-    if signum == signal.SIGINT:
-        raise KeyboardInterrupt
-    print(f"gallopkit: terminated ({signal.Signals(signum).name})", file=sys.stderr, flush=True)
-    raise SystemExit(128 + signum)
-
-
-def _on_signal(signum, frame):
-    _INTERRUPTS.interrupted = True
-    if _INTERRUPTS.critical:
-        _INTERRUPTS.pending = _INTERRUPTS.pending or signum
-        return
-    _raise_for(signum)
-
-
-def interrupted() -> bool:
-    """Whether SIGINT or SIGTERM arrived inside :func:`interruptible`."""
-    return _INTERRUPTS.interrupted
-
-
-@contextmanager
-def interruptible():
-    """Within it SIGINT raises KeyboardInterrupt and SIGTERM ``SystemExit(143)`` (instead of
-    ending the process at once), so that ``finally`` blocks remove temporary files, and both
-    wait for the end of an :func:`uninterrupted` section. Only in the main thread, and only
-    for signals that still have their default handlers."""
-    if threading.current_thread() is not threading.main_thread() or _INTERRUPTS.installed:
-        yield
-        return
-    previous = {}
-    for sig, default in ((signal.SIGINT, signal.default_int_handler), (signal.SIGTERM, signal.SIG_DFL)):
-        if signal.getsignal(sig) is default:
-            previous[sig] = signal.signal(sig, _on_signal)
-    _INTERRUPTS.installed, _INTERRUPTS.interrupted, _INTERRUPTS.pending = True, False, None
-    try:
-        yield
-    finally:
-        for sig, handler in previous.items():
-            signal.signal(sig, handler)
-        _INTERRUPTS.installed = False
-
-
-@contextmanager
-def uninterrupted():
-    """A section (a pair of renames) that SIGINT and SIGTERM do not cut in two: inside
-    :func:`interruptible` they take effect when it ends."""
-    _INTERRUPTS.critical += 1
-    try:
-        yield
-    finally:
-        _INTERRUPTS.critical -= 1
-        if not _INTERRUPTS.critical and _INTERRUPTS.pending is not None:
-            signum, _INTERRUPTS.pending = _INTERRUPTS.pending, None
-            _raise_for(signum)

@@ -18,22 +18,16 @@ the plain (unconjugated) product of shapes. With :math:`U(z) = U_e\chi(z)` (Eq. 
 """
 from __future__ import annotations
 
-import dataclasses
-import math
+import copy
 from dataclasses import dataclass, field
-
 import numpy as np
+from gallopkit.aerodynamics import aero, wind
+from gallopkit._blas import single_blas_thread
+from gallopkit.cable.basis import ModalBasis
+from gallopkit.parameters.schema import Params
+from gallopkit.aerodynamics.aero import reynolds_search_start
 
-from . import aero, wind
-from ._blas import single_blas_thread
-from .basis import ModalBasis
-from .modes import quadrature
-from .params import ParameterError, Params
-from .windgeometry import geometry
-
-__all__ = ["GallopingSystem", "assemble", "CriticalSpeed", "critical_wind_speed", "UnstableAtStart",
-           "reynolds_search_start",
-           "across_wind_plane", "CASE_NAMES"]
+__all__ = ["GallopingSystem", "assemble", "CASE_NAMES"]
 
 #: The paper's names of the cases (docs/theory.md, the cases table).
 CASE_NAMES = {
@@ -46,12 +40,6 @@ CASE_NAMES = {
     "2.iii": "y uncoupled (w/o damper)",
     "full": "every coordinate kept (beyond the paper)",
 }
-
-
-def across_wind_plane(angle_deg: float) -> str:
-    """The principal plane nearer to across-wind: 'y' for wind along x, 'x' for wind along y."""
-    b = math.radians(angle_deg)
-    return "y" if abs(math.cos(b)) >= abs(math.sin(b)) - 1e-12 else "x"
 
 
 @dataclass
@@ -77,7 +65,7 @@ class GallopingSystem:
         modal velocity); None in the velocity form.
     J : complex ndarray, shape (n, n), or None
         The modal state matrix when a basis carries a near-defective pair (2x2 blocks, see
-        :meth:`gallopkit.modes.Modes.state_matrix`), standing for diag(Lambda); G is then
+        :meth:`gallopkit.cable.modes.Modes.state_matrix`), standing for diag(Lambda); G is then
         the Gram matrix with the same blocks. None otherwise.
     """
 
@@ -86,7 +74,6 @@ class GallopingSystem:
     Lambda: np.ndarray
     A: np.ndarray
     Phi_hat: np.ndarray
-    params: Params = field(repr=False)
     shape_norms: np.ndarray = field(default=None, repr=False)  # int |phi_k|^2 dz per coordinate [m]
     B: np.ndarray | None = field(default=None, repr=False)  # G^-1 Phi_hat [1/(m/s)] (derivative form)
     J: np.ndarray | None = field(default=None, repr=False)  # state matrix with pair blocks (else diag Lambda)
@@ -216,47 +203,15 @@ class GallopingSystem:
         return self.shape_norms
 
 
-def _table_stations(params: Params) -> list[float]:
+def table_stations(params: Params) -> list[float]:
     """z/L of an along-cable coefficient table: the interpolated coefficients kink there."""
     rows = params.aerodynamics.along_cable
     return [] if rows is None else [r.z_over_L for r in rows]
 
 
-class UnstableAtStart(ParameterError):
-    """The cable is already unstable at the lowest speed a Reynolds-dependent coefficient table
-    lets the search start from (``analysis.wind_speed.start``): no critical speed is given.
-    ``speed`` is that start [m/s]. Callers that sweep (a wind rose, a study) record it as a flag."""
-
-    def __init__(self, speed: float, prefix: str = ""):
-        self.speed = float(speed)
-        super().__init__(
-            f"{prefix}the cable is already unstable at U(z_e) = {speed:g} m/s, the lowest speed searched "
-            "(analysis.wind_speed.start, where the coefficient table's Reynolds numbers begin); lower the start "
-            "with a table that reaches lower Reynolds numbers")
-
-
-def reynolds_search_start(params: Params, z: np.ndarray) -> float:
-    """The lowest reference speed the search of a Reynolds-dependent table starts from:
-    ``analysis.wind_speed.start`` (> 0), with the table covering every Reynolds number over
-    the cable from it to ``stop`` (docs/theory.md (W6)); else a ParameterError naming both."""
-    ws = params.analysis.wind_speed
-    if not ws.start > 0.0:
-        raise ParameterError(
-            "analysis.wind_speed.start = 0: a Reynolds-dependent coefficient table needs a start > 0 (at rest the "
-            "Reynolds number is 0, outside any table); the critical speed is searched from start to stop")
-    lo, hi = aero.reynolds_range(params, z, [ws.start, ws.stop])
-    t = aero.coefficient_table(params)
-    if lo < t.re_range[0] * (1 - 1e-12) or hi > t.re_range[1] * (1 + 1e-12):
-        raise ParameterError(
-            f"aerodynamics.table covers reynolds {t.re_range[0]:.4g} to {t.re_range[1]:.4g}, but the wind speeds "
-            f"{ws.start:g} to {ws.stop:g} m/s (analysis.wind_speed) give {lo:.4g} to {hi:.4g} over the cable; "
-            "nothing is extrapolated: narrow analysis.wind_speed or extend the table")
-    return float(ws.start)
-
-
 def _aero_weights(params: Params, z: np.ndarray, wq: np.ndarray, wind_speed: float | None = None) -> np.ndarray:
     r"""Quadrature weights of Eq. (30) per unit U_e: :math:`\tfrac12\rho\chi(z) b(z) C_{a0}(z) w`, shape (nz, 2, 2)
-    (:func:`gallopkit.aero.damping_density`, with the wind's geometry)."""
+    (:func:`gallopkit.aerodynamics.aero.damping_density`, with the wind's geometry)."""
     f = aero.flow_along(params, z, wind_speed)
     return 0.5 * params.wind.air_density * (f["profile"] * f["width"] * wq)[:, None, None] * f["C"]
 
@@ -270,17 +225,17 @@ def assemble(params: Params, case: str, n_modes: int | None = None, method: str 
     ----------
     params : Params
     case : str
-        One of :data:`gallopkit.params.CASES`.
+        One of :data:`gallopkit.parameters.schema.CASES`.
     n_modes, method : optional
         Override ``params.analysis.n_modes`` and ``modal_method``.
     basis : ModalBasis, optional
-        The retained coordinates; by default :func:`gallopkit.structure.case_basis`. The
+        The retained coordinates; by default :func:`gallopkit.structure.bases.case_basis`. The
         system reads nothing else of the structure (no damper position, plane or law).
     split : int
         FE modes (``modal_method: fe``): every element of their mesh split into this many
         (2: the finer mesh of the error estimate of :func:`critical_wind_speed`).
     """
-    from .structure import case_basis
+    from gallopkit.structure.bases import case_basis
 
     n_modes = params.analysis.n_modes if n_modes is None else n_modes
     method = params.analysis.modal_method if method is None else method
@@ -288,8 +243,11 @@ def assemble(params: Params, case: str, n_modes: int | None = None, method: str 
     co = case_basis(params, case, n_modes, method, split) if basis is None else basis
     # one quadrature fine enough for every frame, split at every kink and table station;
     # each frame's shapes are evaluated on it once and give G (Eq. A.8/D5), Phi_a (Eq. 30), norms
-    z, wq = co.quadrature(_table_stations(params))
+    z, wq = co.quadrature(table_stations(params))
     shapes, gram = co.evaluate(z, wq)
+    # the system's own copy of the basis carries the modal constants g of this quadrature; the
+    # basis given is left as it was (a bridge reuses one basis across its yaws)
+    co = copy.copy(co)
     co.g = np.diag(gram).copy()
     norms = np.einsum("z,zak->k", wq, np.abs(shapes) ** 2)
     pidx = np.where(co.plane == "x", 0, 1)
@@ -316,7 +274,7 @@ def assemble(params: Params, case: str, n_modes: int | None = None, method: str 
             return float(U) * project(_aero_weights(params, z, wq, U))
 
         zero = np.zeros((co.size, co.size), complex)
-        return GallopingSystem(case, co, Lam, zero, zero, params, norms, None, J, phi_at=phi_at, gram=gram,
+        return GallopingSystem(case, co, Lam, zero, zero, norms, None, J, phi_at=phi_at, gram=gram,
                                derivative_form=bool(co.complete), search_from=u_lo)
     W = _aero_weights(params, z, wq)
     Phi = project(W)
@@ -325,507 +283,6 @@ def assemble(params: Params, case: str, n_modes: int | None = None, method: str 
     if co.complete:
         # every coordinate of a complete exact basis: the derivative form (docs: theory,
         # truncation of the modal velocity) keeps the quasi-static share of the modes left out
-        return GallopingSystem(case, co, Lam, np.zeros_like(Phi), Phi, params, norms, GinvPhi, J)
+        return GallopingSystem(case, co, Lam, np.zeros_like(Phi), Phi, norms, GinvPhi, J)
     A = -(GinvPhi * Lam[None, :] if J is None else GinvPhi @ J)
-    return GallopingSystem(case, co, Lam, A, Phi, params, norms, None, J)
-
-
-# ---------------------------------------------------------------------------------------
-@dataclass(frozen=True)
-class CriticalSpeed:
-    """Onset of galloping of one case.
-
-    Attributes
-    ----------
-    case : str
-    speed : float or None
-        Critical U(z_e) [m/s]; None when nothing goes unstable up to `searched_up_to`;
-        0 when a mode is undamped at zero wind and gallops at any wind.
-    system_mode : int or None
-        System mode number (frequency order at zero wind, as in the eigenvalue dataset).
-    structural_mode : int or None
-        n of the dominant structural mode of that system mode.
-    plane : str or None
-        Dominant plane ('x' or 'y').
-    frequency : float or None
-        Damped frequency at onset [Hz].
-    reduced_velocity : float or None
-        U(z_e)/(f b) at onset; quasi-steady theory is doubtful below the threshold.
-    searched_up_to : float
-        Upper end of the search [m/s].
-    quasi_steady_doubtful : bool
-        reduced_velocity below ``analysis.reduced_velocity_threshold``.
-    evaluations : int
-        Full eigenvalue solves (eig or eigvals of S) the search made.
-    truncation_doubtful : bool
-        The mode that gallops is one of the top two of its plane's band: it couples to
-        modes the expansion leaves out, and its speed can be far from the full-order answer
-        (README, limits); rerun with more modes or with the FE solver.
-    elements : int or None
-        FE modes: the elements of their mesh; None for the other modal methods.
-    error_estimate : float or None
-        FE modes: the mesh's error estimate :math:`|U_{h/2} - U_h|` [m/s] from the same
-        search on the mesh with every element halved (docs/theory.md (F5); ``inf`` when the
-        two meshes disagree on whether the cable gallops in the range); None otherwise.
-    newton_solves : int
-        Bordered linear solves of the Hopf Newton (docs/theory.md (H2)); 0 for the march.
-    """
-
-    case: str
-    speed: float | None
-    system_mode: int | None
-    structural_mode: int | None
-    plane: str | None
-    frequency: float | None
-    reduced_velocity: float | None
-    searched_up_to: float
-    quasi_steady_doubtful: bool = False
-    evaluations: int = 0
-    truncation_doubtful: bool = False
-    elements: int | None = field(default=None, kw_only=True)
-    error_estimate: float | None = field(default=None, kw_only=True)
-    newton_solves: int = field(default=0, kw_only=True)
-
-    def as_dict(self) -> dict:
-        """The onset as a JSON-ready dict; with FE modes also ``elements`` and ``error_estimate``."""
-        extra = {} if self.elements is None else {"elements": self.elements, "error_estimate": self.error_estimate}
-        return {**self._fields(), **extra}
-
-    def _fields(self) -> dict:
-        return {
-            "critical_wind_speed": self.speed,
-            "mode": self.system_mode,
-            "structural_mode": self.structural_mode,
-            "plane": self.plane,
-            "frequency": self.frequency,
-            "reduced_velocity": self.reduced_velocity,
-            "quasi_steady_doubtful": self.quasi_steady_doubtful,
-            "truncation_doubtful": self.truncation_doubtful,
-            "searched_up_to": self.searched_up_to,
-        }
-
-
-def zero_wind_order(eigenvalue: np.ndarray) -> np.ndarray:
-    """System-mode numbering at zero wind: positive frequencies ascending, then negative ones
-    by |frequency|, then non-oscillatory modes; ties by damping. Returns the permutation."""
-    f = eigenvalue.imag
-    group = np.where(f > 0, 0, np.where(f < 0, 1, 2))
-    return np.lexsort((-eigenvalue.real, np.round(np.abs(f), 12), group))
-
-
-def _eig_with_slopes(system: GallopingSystem, U: float):
-    S = system.matrix(U)
-    lam, V = np.linalg.eig(S)
-    return lam, V, system.slopes(U, lam, V)
-
-
-def zero_wind_match(system: GallopingSystem, lam: np.ndarray, V: np.ndarray) -> np.ndarray:
-    """Permutation p with lam[p][i] the zero-wind eigenvalue of coordinate i (system.Lambda).
-
-    S(0) is diagonal but for the 2x2 blocks of near-defective pairs, whose two eigenvectors
-    both lean on the pair's first coordinate: match by eigenvalue, ties (equal eigenvalues of
-    the two planes) by eigenvector weight.
-    """
-    from scipy.optimize import linear_sum_assignment
-
-    if system.J is None:
-        return np.arange(system.size)
-    scale = np.abs(system.Lambda).max()
-    weight = np.abs(V) / np.linalg.norm(V, axis=0)
-    cost = 1e6 * np.abs(system.Lambda[:, None] - lam[None, :]) / scale + (1.0 - weight)
-    _, cols = linear_sum_assignment(cost)
-    return cols
-
-
-def _track(V_prev: np.ndarray, V_new: np.ndarray) -> np.ndarray:
-    """Permutation p so that column p[i] of V_new continues column i of V_prev (eigenvector overlap)."""
-    from scipy.optimize import linear_sum_assignment
-
-    a = V_prev / np.linalg.norm(V_prev, axis=0)
-    b = V_new / np.linalg.norm(V_new, axis=0)
-    overlap = np.abs(a.conj().T @ b)
-    _, cols = linear_sum_assignment(-overlap)
-    return cols
-
-
-@dataclass(frozen=True)
-class HopfPoint:
-    r"""A converged solution of the bordered Hopf system (docs/theory.md (H1)).
-
-    Attributes
-    ----------
-    speed : float
-        U_c [m/s], where the branch's eigenvalue is :math:`i\omega`.
-    frequency : float
-        :math:`\omega` [rad/s].
-    vector : complex ndarray, shape (n,)
-        The eigenvector v, :math:`c^H v = 1`.
-    iterations : int
-        Newton steps taken (one bordered linear solve each).
-    """
-
-    speed: float
-    frequency: float
-    vector: np.ndarray
-    iterations: int
-
-
-#: Newton on the bordered Hopf system stops when |dU| <= HOPF_TOL U (docs/theory.md (H3)).
-HOPF_TOL = 1e-12
-#: ... and gives up after this many steps (the start is within a bracket of the march).
-HOPF_MAX_ITER = 8
-#: (H4): at the Newton onset no eigenvalue may have Re above this fraction of max |lambda|.
-HOPF_GROWTH_TOL = 1e-12
-
-
-def hopf_point(system: GallopingSystem, speed: float, frequency: float, vector: np.ndarray,
-               bounds: tuple[float, float], *, tol: float = HOPF_TOL,
-               max_iter: int = HOPF_MAX_ITER) -> tuple[HopfPoint | None, int]:
-    r"""Newton on the bordered Hopf system :math:`(S(U) - i\omega I)v = 0`, :math:`c^H v = 1`
-    for the real U, :math:`\omega` and the complex v (docs/theory.md (H1)-(H3)); with a
-    damping linear in U, on the same equations multiplied by :math:`I + UB` (the pencil
-    form (H2'), which needs no solve for S).
-
-    Parameters
-    ----------
-    system : GallopingSystem
-    speed, frequency : float
-        Start U [m/s] and :math:`\omega` [rad/s].
-    vector : complex ndarray, shape (n,)
-        Start eigenvector; it also fixes the border :math:`c = v_0/(v_0^H v_0)`.
-    bounds : (float, float)
-        Every iterate must stay in [lo, hi] (the march's bracket, (H3)).
-
-    Returns
-    -------
-    (HopfPoint or None, int)
-        The converged point (None when an iterate leaves `bounds`, a step is not finite or
-        `max_iter` steps do not converge) and the number of bordered solves made.
-    """
-    lo, hi = bounds
-    n = system.size
-    v = np.asarray(vector, complex).copy()
-    c = v / np.vdot(v, v)  # c^H v0 = 1
-    U, om = float(speed), float(frequency)
-    K = np.zeros((2 * n + 2, 2 * n + 2))
-    eye = np.eye(n)
-    pencil = system.linear  # (H2'): (J + U A - i w (I + U B)) v = 0, no solve for S
-    if pencil:
-        J0 = system.J if system.J is not None else np.diag(system.Lambda).astype(complex)
-        A = system.A
-        B = system.B if system.B is not None else np.zeros((n, n), complex)
-    for it in range(1, max_iter + 1):
-        if pencil:
-            Mx = eye + U * B
-            M = J0 + U * A - 1j * om * Mx
-            g = (A - 1j * om * B) @ v  # dF/dU
-            h = -1j * (Mx @ v)  # dF/dw
-        else:
-            S, dS = system.derivative(U)
-            M = S - 1j * om * eye
-            g = dS @ v
-            h = -1j * v
-        r = M @ v
-        r2 = np.vdot(c, v) - 1.0
-        # (H2): the real form of [[M, dF/dU, dF/dw], [c^H, 0, 0]]
-        K[:n, :n], K[:n, n:2 * n] = M.real, -M.imag
-        K[n:2 * n, :n], K[n:2 * n, n:2 * n] = M.imag, M.real
-        K[:n, 2 * n], K[n:2 * n, 2 * n] = g.real, g.imag
-        K[:n, 2 * n + 1], K[n:2 * n, 2 * n + 1] = h.real, h.imag
-        ch = c.conj()
-        K[2 * n, :n], K[2 * n, n:2 * n] = ch.real, -ch.imag
-        K[2 * n + 1, :n], K[2 * n + 1, n:2 * n] = ch.imag, ch.real
-        K[2 * n:, 2 * n:] = 0.0
-        rhs = -np.concatenate([r.real, r.imag, [r2.real, r2.imag]])
-        try:
-            d = np.linalg.solve(K, rhs)
-        except np.linalg.LinAlgError:
-            return None, it
-        if not np.isfinite(d).all():
-            return None, it
-        v = v + d[:n] + 1j * d[n:2 * n]
-        U += d[2 * n]
-        om += d[2 * n + 1]
-        if not lo <= U <= hi:  # (H3): the iterate left the bracket
-            return None, it
-        if abs(d[2 * n]) <= tol * U:
-            return HopfPoint(U, om, v, it), it
-    return None, max_iter
-
-
-@single_blas_thread
-def critical_wind_speed(params: Params, case: str, *, n_modes: int | None = None, method: str | None = None,
-                        system: GallopingSystem | None = None, rtol: float = 1e-9,
-                        estimate: bool | None = None, search: str = "hopf") -> CriticalSpeed:
-    """Critical reference wind speed U_cr(z_e) of `case` (:func:`_critical`), and with FE
-    modes the mesh's error estimate.
-
-    `search` 'hopf' (default) refines the march's first bracket by Newton on the bordered
-    Hopf system (docs/theory.md (H1)-(H5)), with Brent's method as its fallback; 'march'
-    is the march and Brent's method alone (the reference the first is tested against).
-
-    With ``modal_method: fe`` (or `method` 'fe') the answer is that of the FE modes' mesh
-    (``analysis.elements``), and `estimate` (default: True unless a `system` is given)
-    repeats the search on the mesh with every element halved:
-    ``error_estimate`` = :math:`|U_{h/2} - U_h|` (docs/theory.md (F5)).
-    """
-    if search not in ("hopf", "march"):
-        raise ValueError(f"search = {search!r}: allowed are 'hopf' and 'march'")
-    sysm = system if system is not None else assemble(params, case, n_modes, method)
-    res = _critical(params, case, sysm, rtol, search)
-    fe_frames = [f for f in sysm.coords.frames if hasattr(f, "element_quadrature")]  # FE modes
-    if not fe_frames:
-        return res
-    elements = max(f.elements for f in fe_frames)
-    if estimate is None:
-        estimate = system is None
-    if not estimate:
-        return dataclasses.replace(res, elements=elements)
-    fine = _critical(params, case, assemble(params, case, n_modes, method, split=2), rtol, search)
-    if res.speed is None and fine.speed is None:
-        err = None
-    elif res.speed is None or fine.speed is None:
-        err = math.inf
-    else:
-        err = abs(fine.speed - res.speed)
-    return dataclasses.replace(res, elements=elements, error_estimate=err)
-
-
-def _critical(params: Params, case: str, sysm: GallopingSystem, rtol: float, search_kind: str = "hopf"
-              ) -> CriticalSpeed:
-    """Critical reference wind speed U_cr(z_e) of `case` (the smallest U > 0 with max Re(eig S) = 0).
-
-    The search of :func:`gallopkit.onset.search`, with this solver's slopes: from U = 0 it
-    steps to the nearest predicted zero crossing of any branch (first-order eigenvalue
-    sensitivities, branches followed by eigenvector overlap), never by more than a quarter
-    of the search range, halving a step while the cubic Hermite interpolant of a branch
-    peaks above zero within it, until max Re changes sign; then Brent's method refines to
-    `rtol`. It searches up to ``analysis.wind_speed.stop``. An undamped mode at zero wind
-    whose growth rate rises with wind gives 0.
-
-    With `search_kind` 'hopf' the bracket is refined instead by Newton on the bordered Hopf
-    system (:func:`hopf_point`, docs/theory.md (H1)-(H3)) and the eigenvalue solve at the
-    onset, made for the labels anyway, confirms it (H4); a point that fails is handed to
-    Brent's method. With a damping linear in U and no near-defective pair, the solve at
-    U = 0 is skipped: S(0) = Lambda, eigenvectors the identity, slopes the diagonal of
-    dS/dU (H4). ``evaluations`` counts full eigenvalue solves, ``newton_solves`` the
-    bordered linear solves.
-    """
-    from .onset import Sample, hermite_crossing, hermite_hump, search
-
-    stop = float(params.analysis.wind_speed.stop)
-    thresh = params.analysis.reduced_velocity_threshold
-    b = params.cable.width
-    order0 = zero_wind_order(sysm.Lambda)
-    number_of = np.empty(sysm.size, int)
-    number_of[order0] = np.arange(1, sysm.size + 1)  # coordinate index -> system mode number at U=0
-    evals = 0
-    newton = 0
-    hopf = search_kind == "hopf"
-
-    def describe(U, lam, V, i, label):
-        part = sysm.participation(V[:, [i]])[:, 0]
-        k = int(np.argmax(part))
-        share_x = float(part[sysm.coords.plane == "x"].sum())
-        plane = "x" if share_x >= 0.5 else "y"
-        f = float(abs(lam[i].imag) / (2 * math.pi))
-        rv = float(U / (f * b)) if (U is not None and f > 0) else None
-        doubtful = rv is not None and rv < thresh
-        n_k = int(sysm.coords.n[k])
-        top = int(sysm.coords.n[sysm.coords.plane == sysm.coords.plane[k]].max())
-        # a top-of-band mode couples to the modes left out (no coupling between pairs in 2.ii, 2.iii)
-        truncated = case not in ("2.ii", "2.iii") and n_k > top - 2 and top > 2
-        return CriticalSpeed(case, U, int(label), n_k, plane, f, rv, stop,
-                             bool(doubtful or (U == 0.0)), evals, bool(truncated), newton_solves=newton)
-
-    # U = 0: S = Lambda is diagonal. Undamped coordinates (Re lambda = 0) gallop at once if
-    # the wind drives them; their slopes are the eigenvalues of A on the degenerate group.
-    lam0 = sysm.Lambda
-    undamped = np.abs(lam0.real) <= 1e-12 * np.abs(lam0)
-    u0 = sysm.search_from
-    if not sysm.linear:  # a Reynolds-dependent table: the search starts where the table starts
-        g0 = float(np.linalg.eigvals(sysm.matrix(u0)).real.max())
-        evals += 1
-        if g0 > 0.0:
-            raise UnstableAtStart(u0, f"case {case}: ")
-        undamped = np.zeros_like(undamped)
-    if undamped.any():
-        idx = np.flatnonzero(undamped)
-        A0 = sysm.first_order
-        best = None
-        for i in idx:
-            grp = idx[np.abs(lam0[idx] - lam0[i]) <= 1e-9 * np.abs(lam0[i])]
-            if grp[0] != i:
-                continue
-            if grp.size == 1:  # an isolated undamped coordinate: its slope is the diagonal of dS/dU
-                mu, W = A0[grp, grp], np.ones((1, 1))
-            else:
-                mu, W = np.linalg.eig(A0[np.ix_(grp, grp)])
-            j = int(np.argmax(mu.real))
-            if mu[j].real > 1e-14 * np.abs(mu).max() and (best is None or mu[j].real > best[0]):
-                best = (mu[j].real, grp[int(np.argmax(np.abs(W[:, j])))])
-        if best is not None:
-            i = best[1]
-            V = np.eye(sysm.size)
-            return describe(0.0, lam0, V, i, number_of[i])
-
-    def evaluate(U):
-        nonlocal evals
-        if hopf and U == 0.0 and sysm.linear and sysm.J is None:
-            # (H4): S(0) = Lambda, no solve; slopes are the diagonal of dS/dU at 0
-            n = sysm.size
-            return Sample(U, lam0.real.copy(), np.diagonal(sysm.first_order).real.copy(), ~undamped,
-                          (lam0.copy(), np.eye(n, dtype=complex)))
-        evals += 1
-        lam, V, sl = _eig_with_slopes(sysm, U)
-        mask = None
-        if U == 0.0:  # coordinate order; undamped-at-zero branches fall at first: predict only from damped ones
-            p0 = zero_wind_match(sysm, lam, V)
-            lam, V, sl = lam[p0], V[:, p0], sl[p0]
-            mask = ~undamped
-        return Sample(U, lam.real, sl.real, mask, (lam, V))
-
-    def match(a, b):
-        return np.arange(a.growth.size), _track(a.state[1], b.state[1])
-
-    def fmax(u):
-        nonlocal evals
-        evals += 1
-        return float(np.linalg.eigvals(sysm.matrix(u)).real.max())
-
-    confirmed = {}
-
-    max_step = stop / 4.0
-
-    def refine(lower, upper):
-        """(H1)-(H5): Newton from the branch that crosses first, confirmed by the eigenvalue
-        solve at the onset. With `upper` the bracket of the march, from that branch at its
-        upper end; with `upper` None, ahead of the stable sample `lower` (H5), from the
-        branch whose tangent predicts the nearest crossing within one march step. None
-        hands the bracket to Brent's method, or the step to the march."""
-        nonlocal evals, newton
-        lo = lower.speed
-        if upper is None:
-            slope, growth = lower.slope, lower.growth
-            cand = np.flatnonzero((slope > 0) & (True if lower.predictable is None else lower.predictable))
-            if cand.size == 0:
-                return None
-            ahead = -growth[cand] / slope[cand]
-            hi = min(lo + max_step, stop)
-            fits = ahead <= hi - lo
-            if not fits.any():
-                return None
-            cand, ahead = cand[fits], ahead[fits]
-            lam_f, V_f = lower.state
-            key = np.lexsort((lam_f.imag[cand] < 0, np.round(ahead / hi, 12)))
-            j, U0, source = cand[key[0]], lo + float(ahead[key[0]]), lower
-        else:
-            hi = upper.speed
-            lam_f, V_f = upper.state
-            j_l = _track(V_f, lower.state[1])  # entry j of `upper` continues entry j_l[j] of `lower`
-            rising = np.flatnonzero(upper.growth > 0.0)
-            # the branch whose Hermite interpolant crosses first (H3); of a conjugate pair, Im >= 0
-            cross = hermite_crossing(lo, lower.growth[j_l[rising]], lower.slope[j_l[rising]], hi,
-                                     upper.growth[rising], upper.slope[rising])
-            ok = np.isfinite(cross)
-            if not ok.any():
-                return None
-            rising, cross = rising[ok], cross[ok]
-            key = np.lexsort((lam_f.imag[rising] < 0, np.round(cross / hi, 12)))
-            j, U0, source = rising[key[0]], float(cross[key[0]]), upper
-        point, k = hopf_point(sysm, U0, float(lam_f[j].imag), V_f[:, j], (lo, hi))
-        newton += k
-        if point is None:
-            return None
-        Uc = point.speed
-        lam_c, V_c = np.linalg.eig(sysm.matrix(Uc))
-        evals += 1
-        confirmed["eig"] = (Uc, lam_c, V_c, source)  # the labels' solve, whatever the verdict
-        scale = float(np.abs(lam_c).max())
-        tol = HOPF_GROWTH_TOL * scale
-        i_c = int(np.argmin(np.abs(lam_c - 1j * point.frequency)))
-        if abs(lam_c[i_c] - 1j * point.frequency) > 1e-8 * scale or lam_c.real.max() > tol:
-            return None
-        if _track(V_f, V_c)[j] != i_c:  # Newton followed another branch than the one that crossed
-            return None
-        # (H4) no branch rises above zero between lo and Uc (Hermite, as the march), and the
-        # one at zero crosses upward there
-        sl_c = sysm.slopes(Uc, lam_c, V_c).real
-        if not sl_c[i_c] > 0.0:
-            return None
-        p_l = _track(lower.state[1], V_c)
-        end = np.minimum(lam_c.real[p_l], 0.0)
-        if hermite_hump(lo, lower.growth, lower.slope, Uc, end, sl_c[p_l]):
-            return None
-        return Uc
-
-    res = search(evaluate, match, stop, rtol=rtol, min_step=1e-6 * stop, max_step=max_step,
-                 hump_floor=1e-3 * stop, growth=fmax, starts=(u0,), own_refine=refine if hopf else None)
-    if res.speed is None:
-        return CriticalSpeed(case, None, None, None, None, None, None, stop, False, evals, newton_solves=newton)
-    Uc = res.speed
-    if confirmed.get("eig", (None,))[0] == Uc:
-        _, lam_c, V_c, _ = confirmed["eig"]
-    else:
-        lam_c, V_c = np.linalg.eig(sysm.matrix(Uc))
-        evals += 1
-    perm = _track(res.upper.state[1], V_c)  # lam_c[perm[j]] continues entry j of the bracket's upper end
-    branch = np.empty(sysm.size, int)
-    branch[perm] = res.upper.branch
-    i = _least_stable(lam_c)
-    return describe(float(Uc), lam_c, V_c, i, number_of[branch[i]])
-
-
-def _least_stable(lam: np.ndarray) -> int:
-    """Index of the eigenvalue of largest real part; in a tie (a conjugate pair), the one of
-    positive frequency."""
-    re = lam.real
-    top = re.max()
-    tied = np.flatnonzero(re >= top - 1e-9 * max(abs(top), np.abs(lam).max() * 1e-6))
-    pos = tied[lam[tied].imag > 0]
-    cand = pos if pos.size else tied
-    return int(cand[np.argmax(re[cand])])
-
-
-def closed_form_case2(params: Params, n_modes: int | None = None) -> dict[str, np.ndarray]:
-    r"""Closed-form galloping criteria of Case 2 (no damper), Eqs. (32)-(39), per mode k.
-
-    With the taut-string shapes :math:`\varphi_k = \sin(k\pi z/L)` in both planes,
-    Eq. (34) gives :math:`\mathbf C_k = \int \chi b\,\mathbf C_{a0}\varphi_k^2 dz / \int b\varphi_k^2 dz`
-    and
-
-    - Eq. (33): :math:`C_{a,xy,k,eq} = \mathrm{Re}[\mathrm{tr}\,\mathbf C_k - \sqrt{(\mathrm{tr}\,\mathbf C_k)^2 - 4\det\mathbf C_k}]`;
-    - Eq. (39): :math:`C_{a,y,k,eq} = \int\chi b\,C_{yy}\varphi_k^2 dz / \int b\varphi_k^2 dz`
-      (:math:`C_{yy} = C_d + C_l'` for wind along x).
-
-    Growth rate slopes :math:`d\,\mathrm{Re}\lambda/dU_e` of the undamped cable follow from
-    the 2x2 (2.ii) and 1x1 (2.iii) blocks of Eq. (24) with :math:`g_k = 2m\lambda_k\int\varphi_k^2`:
-    :math:`-\rho\,\bar b_k C_{a,xy,k,eq}/(8m)` and :math:`-\rho\,\bar b_k C_{a,y,k,eq}/(4m)`,
-    :math:`\bar b_k = \int b\varphi_k^2/\int\varphi_k^2`. Constant coefficients and uniform
-    wind reduce them to Eqs. (36)-(37) and (40).
-
-    Returns
-    -------
-    dict of ndarray, shape (n_modes,)
-        ``C_xy_eq``, ``C_y_eq``, ``slope_2ii``, ``slope_2iii`` [s-1 per m s-1].
-    """
-    N = params.analysis.n_modes if n_modes is None else n_modes
-    L = params.cable.length
-    zeta, wq = quadrature(_table_stations(params), np.pi * N)
-    z, wq = zeta * L, wq * L
-    co = aero.coefficients_along(params, z)
-    g = geometry(params)
-    C = aero.damping_coefficient_matrix(co["drag"], co["lift"], co["drag_slope"], co["lift_slope"], g.flow_angle)
-    chi = wind.profile_shape(params, z) * g.normal_fraction
-    k = np.arange(1, N + 1)
-    phi2 = np.sin(np.outer(zeta, k * np.pi)) ** 2  # (nz, N)
-    bw = co["width"] * wq
-    norm_b = bw @ phi2
-    Ck = np.einsum("z,zab,zk->kab", chi * bw, C, phi2) / norm_b[:, None, None]
-    across = 1 if across_wind_plane(g.flow_angle) == "y" else 0
-    c_xy = aero.coupled_2dof(Ck)
-    c_y = Ck[:, across, across]
-    bbar = norm_b / (wq @ phi2)
-    rho, m = params.wind.air_density, params.cable.mass_per_length
-    return {"C_xy_eq": c_xy, "C_y_eq": c_y,
-            "slope_2ii": -rho * bbar * c_xy / (8.0 * m), "slope_2iii": -rho * bbar * c_y / (4.0 * m)}
+    return GallopingSystem(case, co, Lam, A, Phi, norms, None, J)

@@ -15,8 +15,11 @@ import math
 import numpy as np
 import xarray as xr
 
-from .params import MAX_SWEEP_POINTS, ParameterError, Params, params_to_yaml, with_overrides
-from .windgeometry import wind_geometry
+from gallopkit.parameters.schema import MAX_SWEEP_POINTS, Params
+from gallopkit.parameters.messages import ParameterError
+from gallopkit.parameters.load import params_to_yaml
+from gallopkit.parameters.overrides import with_overrides
+from gallopkit.aerodynamics.geometry import wind_geometry
 
 __all__ = ["wind_rose", "parse_yaw_range", "yaw_grid", "DEFAULT_YAWS"]
 
@@ -66,7 +69,8 @@ def wind_rose(params: Params, yaws, case: str = "full") -> xr.Dataset:
         the coefficients. Also ``critical`` per yaw as dicts (``attrs`` cannot hold them):
         see :func:`rose_rows`.
     """
-    from .system import UnstableAtStart, critical_wind_speed
+    from gallopkit.galloping.results import UnstableAtStart
+    from gallopkit.galloping.critical import critical_wind_speed
 
     if params.wind.angle != 0.0:
         raise ParameterError(f"wind.angle = {params.wind.angle}: a wind rose turns a horizontal wind (wind.yaw); "

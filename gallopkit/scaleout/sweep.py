@@ -5,7 +5,7 @@ the critical speed of one case at every point of the grid. The points are comput
 :func:`xarray.apply_ufunc` on dask arrays, on a :class:`distributed.LocalCluster` by
 default or on an existing cluster given its scheduler address, and streamed slab by slab
 (along the first dimension) into ``OUTPUT.partial/``, so memory stays flat as the sweep
-grows; the netCDF file (checksummed, see :mod:`gallopkit.dataset`) is written from the
+grows; the netCDF file (checksummed, see :mod:`gallopkit.files`) is written from the
 slabs when all are done. An interrupted sweep keeps its completed slabs, and
 ``resume=True`` (``gallopkit sweep --resume``) continues it. A point whose computation
 fails is recorded as failed (``status`` 1, ``failure_reason``) and the others are kept.
@@ -14,20 +14,22 @@ from __future__ import annotations
 
 import math
 import os
-import re
-import shutil
 import sys
 from collections.abc import Mapping, Sequence
 from pathlib import Path
-
 import numpy as np
 import xarray as xr
-
-from .dataset import (CHECKSUMS_ATTR, CRC_ATTR, FileIntegrityError, interruptible, interrupted, remove_stale, seal,
-                      temporary_beside, uninterrupted)
-from .params import ParameterError, Params, apply_overrides, parse_params, params_to_yaml
-from .modes import RootFindingError
-from .params import check_sweep_points
+from gallopkit.files.netcdf import CHECKSUMS_ATTR, CRC_ATTR, FileIntegrityError, seal
+from gallopkit.files.interrupts import interruptible, interrupted, uninterrupted
+from gallopkit.files.temporaries import remove_stale, temporary_beside
+from gallopkit.parameters.messages import ParameterError
+from gallopkit.parameters.schema import Params
+from gallopkit.parameters.overrides import apply_overrides
+from gallopkit.parameters.validate import parse_params
+from gallopkit.parameters.load import params_to_yaml
+from gallopkit.cable.modes import RootFindingError
+from gallopkit.parameters.validate import check_sweep_points
+from gallopkit.files.slabs import SlabStore
 
 __all__ = ["sweep", "sweep_point", "parse_vary", "local_cluster"]
 
@@ -36,7 +38,7 @@ _SINGLE_THREAD = {"OMP_NUM_THREADS": "1", "OPENBLAS_NUM_THREADS": "1", "MKL_NUM_
 
 def _point(data: dict, keys: tuple, values: tuple, case: str):
     """Critical speed of one grid point: (speed, system mode, structural mode, plane, frequency)."""
-    from .system import critical_wind_speed
+    from gallopkit.galloping.critical import critical_wind_speed
 
     p = parse_params(apply_overrides(data, dict(zip(keys, values))))
     r = critical_wind_speed(p, case)
@@ -47,7 +49,7 @@ def _point(data: dict, keys: tuple, values: tuple, case: str):
 
 def sweep_point(params: Params, values: Mapping, case: str):
     """The critical speed at one point, as a sweep computes it (for checks); with exact modes a
-    sweep carries its roots from point to point within a chunk (:func:`gallopkit.modes.carry_roots`),
+    sweep carries its roots from point to point within a chunk (:func:`gallopkit.cable.modes.carry_roots`),
     which can move the last bits."""
     return _point(params.model_dump(mode="json"), tuple(values), tuple(values.values()), case)
 
@@ -68,7 +70,7 @@ def _block(data, keys, case, *arrays):
     """One task: the points of a chunk. A point whose computation raises (a combination of
     values the parameters refuse, a root finder that fails) is recorded as failed, with
     the reason; the others are kept."""
-    from .modes import carry_roots
+    from gallopkit.cable.modes import carry_roots
 
     shape = arrays[0].shape
     out = (np.empty(shape), np.empty(shape, np.int32), np.empty(shape, np.int32),
@@ -114,7 +116,7 @@ def parse_vary(items: Sequence[str]) -> dict[str, np.ndarray]:
 
 
 def _check_vary(params: Params, vary: Mapping, case: str) -> dict:
-    from .system import assemble
+    from gallopkit.galloping.system import assemble
 
     if not vary:
         raise ParameterError("vary: give at least one KEY with its values")
@@ -158,7 +160,7 @@ def local_cluster(n_workers: int):
         raise ParameterError(f"workers = {n_workers}: must be >= 1")
     with dask.config.set({"distributed.admin.log-length": 100, "distributed.admin.low-level-log-length": 100}):
         return LocalCluster(n_workers=n_workers, threads_per_worker=1, processes=True, dashboard_address=":0",
-                            env=_SINGLE_THREAD, preload=["gallopkit.sweep"])
+                            env=_SINGLE_THREAD, preload=["gallopkit.scaleout.sweep"])
 
 
 def dask_setup(worker) -> None:
@@ -196,7 +198,7 @@ def _check_scheduler(address: str) -> None:
         raise ParameterError(f"--scheduler {address!r}: no scheduler answers there ({exc.strerror or exc})") from None
 
 
-def _client(workers, scheduler):
+def client_for(workers, scheduler):
     from distributed import Client
 
     # not the process's default client: a sweep's client (or one that failed to connect)
@@ -259,7 +261,7 @@ def sweep(params: Params, vary: Mapping[str, Sequence], case: str = "1.i", *, ou
         if output is not None:
             output = Path(output)
             remove_stale(output.parent, output.name)  # temporary files of killed sweeps
-            store = _Partial(output, _identity(params, case, vary))
+            store = SlabStore(output, _identity(params, case, vary))
             store.acquire(resume)
         try:
             return _run(params, vary, case, output, store, workers, scheduler, points_per_chunk, progress)
@@ -276,7 +278,7 @@ def _run(params, vary, case, output, store, workers, scheduler, points_per_chunk
     keys = tuple(vary)
     shape = tuple(v.size for v in vary.values())
     n_points = int(np.prod(shape))
-    client, cluster = _client(workers, scheduler)
+    client, cluster = client_for(workers, scheduler)
     try:
         n_workers = max(1, len(client.scheduler_info()["workers"]))
         # the chunk layout is a function of the grid alone, never of the workers: a chunk's
@@ -307,7 +309,7 @@ def _run(params, vary, case, output, store, workers, scheduler, points_per_chunk
         _compute(client, vary, data, case, tuple(chunks), store, progress, row,
                  in_flight=max(_IN_FLIGHT, 2 * n_workers))
     finally:
-        _close(client, cluster)
+        close_client(client, cluster)
     _assemble(vary, attrs, store, output)
     ds = xr.open_dataset(output, engine="h5netcdf")  # lazily; HDF5 checks each chunk it reads
     for key in (CHECKSUMS_ATTR, CRC_ATTR):
@@ -315,7 +317,7 @@ def _run(params, vary, case, output, store, workers, scheduler, points_per_chunk
     return ds
 
 
-def _close(client, cluster) -> None:
+def close_client(client, cluster) -> None:
     """Close the client and the sweep's own cluster, quietly: after an interrupt, the
     scheduler and the workers log the tasks they lose on the way down."""
     import logging
@@ -393,7 +395,7 @@ def _apply(inputs, data, keys, case):
 
 
 def _attrs(params, case, keys):
-    from . import __version__
+    from gallopkit._version import __version__
 
     return {
         "title": f"gallopkit sweep: {params.name}, case {case}",
@@ -415,211 +417,13 @@ def _progress(fut):
 
 def _identity(params, case, vary) -> dict:
     """What a partial sweep must share with the sweep that resumes it."""
-    from . import __version__
+    from gallopkit._version import __version__
 
     return {"gallopkit_version": __version__, "case": case, "params": params_to_yaml(params),
             "grid": [[k, str(v.dtype), v.tolist()] for k, v in vary.items()]}
 
 
-def _difference(there: dict, here: dict) -> str:
-    """What differs between the identity of a partial sweep (there) and this one (here)."""
-    import difflib
-
-    if there.get("gallopkit_version") != here["gallopkit_version"]:
-        return f"gallopkit version ({there.get('gallopkit_version')} there, {here['gallopkit_version']} here)"
-    if there.get("case") != here["case"]:
-        return f"case ({there.get('case')} there, {here['case']} here)"
-    if there.get("params") != here["params"]:
-        a, b = str(there.get("params")).splitlines(), here["params"].splitlines()
-        for tag, i1, i2, j1, j2 in difflib.SequenceMatcher(None, a, b, autojunk=False).get_opcodes():
-            if tag != "equal":
-                old = " / ".join(x.strip() for x in a[i1:i2]) or "nothing"
-                new = " / ".join(x.strip() for x in b[j1:j2]) or "nothing"
-                return f"parameters ({old!r} there, {new!r} here)"
-        return "parameters"
-    ga, gb = there.get("grid") or [], here["grid"]
-    ka, kb = [g[0] for g in ga], [g[0] for g in gb]
-    if ka != kb:
-        return f"varied keys ({', '.join(ka)} there, {', '.join(kb)} here)"
-    for (k, ta, va), (_, tb, vb) in zip(ga, gb):
-        if len(va) != len(vb):
-            return f"grid of {k} ({len(va)} values there, {len(vb)} here)"
-        if ta != tb:
-            return f"grid of {k} (values of type {ta} there, {tb} here)"
-        for i, (x, y) in enumerate(zip(va, vb)):
-            if x != y:
-                return f"grid of {k} (value {i} is {x!r} there, {y!r} here)"
-    return "sweep"
-
-
-class _Partial:
-    """The partial results of a streamed sweep: ``OUTPUT.partial/`` holds ``manifest.json``
-    (what the sweep is: version, case, parameters, grid, and its slab layout), one
-    ``slab-NNNNNN-DIGEST.npz`` per completed slab (written atomically, named by the first
-    16 hex digits of its SHA-256, so a damaged one is recognised and computed again) and
-    ``lock`` (flock: one sweep at a time writes it)."""
-
-    def __init__(self, output: Path, identity: dict, kind: str = "sweep"):
-        self.output = output
-        self.kind = kind  # the run's name in messages: 'sweep' or 'bridge'
-        self.unit = "stay(s)" if kind == "bridge" else "slab(s)"  # what a slab holds, in messages
-
-        self.dir = Path(f"{output}.partial")
-        self.identity = identity
-        self.fd = None
-        self.slab_rows = None
-        self.done: dict[int, Path] = {}
-
-    # --- the lock ---------------------------------------------------------------------
-    def acquire(self, resume: bool) -> None:
-        import fcntl
-
-        lock = self.dir / "lock"
-        while True:
-            self.dir.mkdir(parents=True, exist_ok=True)
-            fd = os.open(lock, os.O_RDWR | os.O_CREAT | os.O_CLOEXEC, 0o666)
-            try:
-                fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
-            except BlockingIOError:
-                os.close(fd)
-                raise ParameterError(f"output {self.output}: another gallopkit {self.kind} is writing it now "
-                                     f"(its partial results are in {self.dir})") from None
-            try:
-                same = os.path.samestat(os.fstat(fd), os.stat(lock))
-            except FileNotFoundError:  # the sweep that held it finished and removed the folder
-                same = False
-            if same:
-                break
-            os.close(fd)
-        self.fd = fd
-        try:
-            self._prepare(resume)
-        except BaseException:
-            self.release()
-            raise
-
-    def release(self) -> None:
-        if self.fd is not None:
-            os.close(self.fd)
-            self.fd = None
-
-    def discard_if_empty(self) -> None:
-        """Remove the folder when it holds no finished slab (a sweep that failed or was
-        interrupted before its first slab leaves nothing a --resume could use)."""
-        if self.fd is not None and self.dir.is_dir() and not any(self.dir.glob("slab-*.npz")):
-            shutil.rmtree(self.dir, ignore_errors=True)
-
-    # --- what an earlier run left -------------------------------------------------------
-    def _manifest(self):
-        import json
-
-        try:
-            return json.loads((self.dir / "manifest.json").read_text())
-        except (OSError, ValueError):
-            return None
-
-    def _slab_files(self) -> dict[int, Path]:
-        found = {}
-        for p in self.dir.iterdir():
-            m = re.fullmatch(r"slab-(\d{6})-([0-9a-f]{16})\.npz", p.name)
-            if m:
-                found[int(m[1])] = p
-        return found
-
-    def _clear(self) -> None:
-        for p in self.dir.iterdir():
-            if p.name == "lock":
-                continue
-            if p.is_dir() and not p.is_symlink():
-                shutil.rmtree(p)
-            else:
-                p.unlink()
-
-    def _prepare(self, resume: bool) -> None:
-        manifest = self._manifest()
-        slabs = self._slab_files()
-        n = None if manifest is None else manifest.get("n_slabs")
-        if not resume:
-            if manifest is not None or slabs:
-                print(f"gallopkit: replacing the partial {self.kind} {self.dir} left by an earlier run "
-                      f"({len(slabs)}{'' if n is None else f' of {n}'} {self.unit} done; --resume would continue it)",
-                      file=sys.stderr, flush=True)
-            self._clear()
-            return
-        if manifest is None:
-            if slabs:
-                raise ParameterError(f"{self.dir}: cannot resume it, its manifest.json is missing or damaged; "
-                                     "run without --resume to start again")
-            print(f"gallopkit: no partial {self.kind} of {self.output} to resume; starting from the beginning",
-                  file=sys.stderr, flush=True)
-            self._clear()
-            return
-        if manifest.get("identity") != self.identity:
-            raise ParameterError(f"{self.dir}: cannot resume it, it was started with a different "
-                                 f"{_difference(manifest.get('identity') or {}, self.identity)}; "
-                                 "run without --resume to start again")
-        for p in self.dir.iterdir():  # temporary files of the killed run
-            if p.name.endswith(".tmp"):
-                p.unlink()
-        self.slab_rows = int(manifest["slab_rows"])
-        self.done = {k: p for k, p in slabs.items() if k < int(manifest["n_slabs"])}
-        print(f"gallopkit: resuming the {self.kind} from {self.dir}: {len(self.done)} of {manifest['n_slabs']} "
-              f"{self.unit} done", file=sys.stderr, flush=True)
-
-    # --- this run -----------------------------------------------------------------------
-    def begin(self, slab_rows: int, n_rows: int) -> None:
-        """Fix the slab layout (a resumed sweep keeps its own) and record the manifest."""
-        import json
-
-        if self.slab_rows is None:
-            self.slab_rows = slab_rows
-        n = -(-n_rows // self.slab_rows)
-        self.slabs = [slice(i * self.slab_rows, min((i + 1) * self.slab_rows, n_rows)) for i in range(n)]
-        if not (self.dir / "manifest.json").exists():
-            text = json.dumps({"identity": self.identity, "slab_rows": self.slab_rows, "n_slabs": n}, indent=1)
-            self._write("manifest.json", text.encode())
-
-    def _write(self, name: str, data: bytes) -> None:
-        tmp = temporary_beside(self.dir / name)
-        try:
-            with open(tmp, "wb") as fh:
-                fh.write(data)
-            os.replace(tmp, self.dir / name)
-        finally:
-            if os.path.exists(tmp):
-                os.unlink(tmp)
-
-    def store(self, k: int, arrays: dict) -> None:
-        import hashlib
-        import io
-
-        buf = io.BytesIO()
-        np.savez(buf, **arrays)
-        data = buf.getvalue()
-        name = f"slab-{k:06d}-{hashlib.sha256(data).hexdigest()[:16]}.npz"
-        self._write(name, data)
-        self.done[k] = self.dir / name
-
-    def load(self, k: int) -> dict | None:
-        """Slab `k` as stored, or None if it is missing or damaged."""
-        import hashlib
-        import io
-
-        p = self.done.get(k)
-        if p is None:
-            return None
-        try:
-            data = p.read_bytes()
-            if hashlib.sha256(data).hexdigest()[:16] != p.name[-20:-4]:
-                raise ValueError("digest")
-            with np.load(io.BytesIO(data), allow_pickle=False) as z:
-                return {n: z[n] for n in z.files}
-        except (OSError, ValueError, KeyError):
-            return None
-
-    def remove(self) -> None:
-        shutil.rmtree(self.dir, ignore_errors=True)
-
+#: Slabs in flight at a time, at least (two a worker beyond).
 
 def _slab_arrays(values) -> dict:
     out = dict(zip(_VARIABLES, values))
@@ -627,11 +431,10 @@ def _slab_arrays(values) -> dict:
     return out
 
 
-#: Slabs in flight at a time, at least (two a worker beyond).
 _IN_FLIGHT = 4
 
 
-def _compute(client, vary, data, case, chunks, store: _Partial, progress: bool, row: int,
+def _compute(client, vary, data, case, chunks, store: SlabStore, progress: bool, row: int,
              in_flight: int = 4) -> None:
     """Compute the slabs (along the first dimension) that the partial store lacks and store
     each as it completes; a few slabs (`in_flight`) are in flight at a time and each
@@ -669,7 +472,7 @@ def _compute(client, vary, data, case, chunks, store: _Partial, progress: bool, 
             bar.close()
 
 
-def _assemble(vary, attrs, store: _Partial, path: Path) -> None:
+def _assemble(vary, attrs, store: SlabStore, path: Path) -> None:
     """Write the netCDF file from the stored slabs, in slab order, into a temporary file
     beside `path` that replaces it when complete; the partial store goes with it. The
     same slabs give the same bytes, however many runs computed them."""

@@ -1,9 +1,9 @@
 """The adapter from study parameters to modal bases (the structural side of the seam).
 
-:func:`cable_frames` turns validated :class:`~gallopkit.params.Params` into the frames of
-:mod:`gallopkit.basis` (the taut string with its devices, by the chosen modal method);
+:func:`cable_frames` turns validated :class:`~gallopkit.parameters.schema.Params` into the frames of
+:mod:`gallopkit.cable.basis` (the taut string with its devices, by the chosen modal method);
 :func:`case_basis` selects the retained coordinates of a galloping case from them. The
-galloping system only sees the resulting :class:`~gallopkit.basis.ModalBasis`.
+galloping system only sees the resulting :class:`~gallopkit.cable.basis.ModalBasis`.
 
 Which model answers (docs/theory.md, dampers as point impedances):
 
@@ -12,8 +12,8 @@ Which model answers (docs/theory.md, dampers as point impedances):
   device per frame; several devices in one direction, or devices in several non-principal
   directions, are refused (the asymptotic rule is for one device);
 - ``modal_method: exact``: one dashpot in a frame keeps the dedicated solver of
-  :mod:`gallopkit.modes` (the paper's device); anything else is solved by
-  :mod:`gallopkit.devicemodes` (transfer matrices, homotopy, argument-principle audit).
+  :mod:`gallopkit.cable.modes` (the paper's device); anything else is solved by
+  :mod:`gallopkit.cable.devicemodes` (transfer matrices, homotopy, argument-principle audit).
 
 Devices all acting in one direction (an inclined damper, or two in one plane) decouple the
 cable into that direction and its normal (an undamped string); devices in principal planes
@@ -22,89 +22,35 @@ into x and y; otherwise the planes couple and one frame carries both.
 from __future__ import annotations
 
 import numpy as np
+from gallopkit.cable.basis import MeshFrame, ModalBasis, PlaneFrame
+from gallopkit.structure.tuning import devices
+from gallopkit.structure.femodes import device_fe_frames
+from gallopkit.parameters.schema import CASES, Params
+from gallopkit.parameters.messages import ParameterError
+from gallopkit.aerodynamics.geometry import geometry
+from gallopkit.structure.frames import device_frames, modal_settings, principal_layout
 
-from .basis import ModalBasis, PlaneFrame, VectorFrame
-from .dampers import devices as _devices
-from .devicemodes import device_modes, frames_of
-from .modes import (Modes, asymptotic_device_wavenumbers, damper_modes, string_modes)
-from .femodes import fe_frames
-from .params import CASES, ParameterError, Params, check_modal_method
-from .windgeometry import geometry
-
-__all__ = ["cable_frames", "case_basis", "principal_layout", "RealShapeFrame"]
-
-
-def principal_layout(devs) -> bool:
-    """Every device acts in a principal plane (x or y)."""
-    return all(d.principal_plane is not None for d in devs)
-
-
-def _plane_of(unit) -> str:
-    return "x" if abs(unit[0]) > abs(unit[1]) else "y"
-
-
-def _frame(params: Params, unit: np.ndarray, devs, n_modes: int, method: str):
-    c = params.cable
-    zs = c.structural_damping_ratio
-    plane = _plane_of(unit)
-    if not devs:
-        return PlaneFrame(string_modes(c.length, c.tension, c.mass_per_length, n_modes, plane, zs), unit)
-    if method == "asymptotic":
-        if len(devs) > 1:
-            raise ParameterError(
-                f"modal_method = 'asymptotic' takes one device per direction (Eq. 13 / D7), but {len(devs)} act "
-                f"along {np.round(unit, 4).tolist()} (dampers at d/L = {', '.join(f'{d.position:g}' for d in devs)}); "
-                "use modal_method: exact")
-        d = devs[0]
-        if d.is_viscous:
-            m = damper_modes(c.length, c.tension, c.mass_per_length, d.position, d.coefficient, n_modes,
-                             "asymptotic", plane, zs)
-        else:
-            theta = asymptotic_device_wavenumbers(d, c.tension, c.mass_per_length, c.length, n_modes)
-            n = np.arange(1, n_modes + 1)
-            m = Modes(plane, c.length, c.tension, c.mass_per_length, d.position, d.coefficient, "asymptotic", n,
-                      theta, np.zeros(n_modes, bool), zs, law=d)
-        return PlaneFrame(m, unit)
-    if len(devs) == 1 and devs[0].is_viscous:
-        d = devs[0]
-        return PlaneFrame(damper_modes(c.length, c.tension, c.mass_per_length, d.position, d.coefficient, n_modes,
-                                       "exact", plane, zs), unit)
-    return VectorFrame(device_modes(c.length, c.tension, c.mass_per_length, devs, n_modes, unit[None, :], zs))
-
+__all__ = ["cable_frames", "fe_frames", "case_basis", "mode_table", "RealShapeFrame"]
 
 def cable_frames(params: Params, n_modes: int | None = None, method: str | None = None, devs=None,
                  split: int = 1) -> list:
     """The frames of the cable with its devices: a list of frames covering both planes.
 
-    `devs` (tuple of :class:`~gallopkit.dampers.Device`) overrides the devices of `params`
-    (the tuning search varies one coefficient). `split` > 1 splits every element of the
-    FE modes' mesh (``modal_method: fe``) into that many (the finer mesh of an error estimate).
+    `devs` (tuple of :class:`~gallopkit.cable.dampers.Device`) overrides the devices of `params`
+    (the tuning search varies one coefficient); by default they are the study's, each
+    coefficient resolved (:func:`gallopkit.structure.tuning.devices`). `split` > 1 splits every
+    element of the FE modes' mesh (``modal_method: fe``) into that many (the finer mesh of an
+    error estimate). The frames themselves: :func:`gallopkit.structure.frames.device_frames`.
     """
-    n_modes = params.analysis.n_modes if n_modes is None else n_modes
-    method = params.analysis.modal_method if method is None else method
-    if method not in ("exact", "asymptotic", "fe"):
-        raise ValueError(f"modal_method = {method!r}: allowed are 'exact', 'asymptotic' and 'fe'")
-    check_modal_method(params, method)
-    devs = _devices(params, method) if devs is None else tuple(devs)
-    if method == "fe":
-        return fe_frames(params, n_modes, devs=devs, split=split)
-    layout = frames_of(devs)
-    # x-dominant frames first (the column order of the paper's cases)
-    layout.sort(key=lambda fr: 0 if fr[0].shape[0] == 2 or abs(fr[0][0, 0]) > abs(fr[0][0, 1]) else 1)
-    out = []
-    for frame, fdevs in layout:
-        if frame.shape[0] == 2:
-            if method == "asymptotic":
-                raise ParameterError(
-                    "modal_method = 'asymptotic' cannot couple the planes: the devices act in "
-                    f"{len({round(d.angle % 180, 9) for d in devs})} directions "
-                    f"({', '.join(f'{d.angle:g} deg' for d in devs)}); use modal_method: exact")
-            c = params.cable
-            out.append(VectorFrame(device_modes(c.length, c.tension, c.mass_per_length, fdevs, n_modes, frame,
-                                                c.structural_damping_ratio)))
-        else:
-            out.append(_frame(params, frame[0], fdevs, n_modes, method))
-    return out
+    n_modes, method = modal_settings(params, n_modes, method)
+    devs = devices(params, method) if devs is None else tuple(devs)
+    return device_frames(params, devs, n_modes, method, split)
+
+
+def fe_frames(params: Params, n_modes: int | None = None, elements=None, *, split: int = 1, devs=None) -> list:
+    """The FE frames of the cable with its devices (:func:`gallopkit.structure.femodes.device_fe_frames`),
+    by default the study's devices with each coefficient resolved."""
+    return device_fe_frames(params, devices(params) if devs is None else devs, n_modes, elements, split=split)
 
 
 class RealShapeFrame(PlaneFrame):
@@ -147,7 +93,7 @@ def case_basis(params: Params, case: str, n_modes: int | None = None, method: st
     paper's cases 1.* need devices in principal planes (they keep the planes apart); 2.*
     are the cable without devices.
     """
-    from .system import across_wind_plane
+    from gallopkit.aerodynamics.geometry import across_wind_plane
 
     if case not in CASES:
         raise ParameterError(f"case = {case!r}: allowed are {', '.join(CASES)}")
@@ -172,7 +118,7 @@ def case_basis(params: Params, case: str, n_modes: int | None = None, method: st
         raise ParameterError(
             f"case = {case!r} needs a damper (cases 1.* are 'with damper'), but dampers is empty; "
             "use the cases 2.* for the cable without a damper")
-    devs = _devices(params, method)
+    devs = devices(params, method)
     if not principal_layout(devs):
         bad = next(i for i, d in enumerate(devs) if d.principal_plane is None)
         raise ParameterError(
@@ -229,12 +175,12 @@ def mode_table(params: Params, n_modes: int | None = None, method: str | None = 
     frequency [Hz] and the damping ratio. Ordered by dominant plane (x first), oscillatory
     modes by frequency, then the non-oscillatory ones.
     """
-    from .modes import quadrature
+    from gallopkit.cable.modes import quadrature
 
     rows = []
     for f in cable_frames(params, n_modes, method):
         L = f.length
-        if hasattr(f, "element_quadrature"):
+        if isinstance(f, MeshFrame):
             z, w = f.element_quadrature()
         else:
             zeta, w = quadrature(f.kinks, f.kmax)

@@ -2,7 +2,7 @@ r"""Finite-element discretisation of a real cable: string or tensioned beam, sag
 
 One discretisation serves both finite-element users of the project: the direct galloping
 solve of :mod:`gallopkit.fe` (the full-order reference) and the FE modal basis of
-:mod:`gallopkit.femodes` (``modal_method: fe``). Both planes x and y share one mesh.
+:mod:`gallopkit.structure.femodes` (``modal_method: fe``). Both planes x and y share one mesh.
 
 Elements (docs/theory.md (F1)-(F3))
 -----------------------------------
@@ -16,7 +16,7 @@ Elements (docs/theory.md (F1)-(F3))
   the shear (third derivative) jump, which the element boundary at its node carries.
 - *Sag* (``cable.axial_stiffness`` given, docs/theory.md (B7)): the in-plane (y) stiffness
   gains the rank-one term :math:`k_s\,\mathbf b\mathbf b^T`, :math:`b_i = \int N_i\,dz`,
-  :math:`k_s` = :attr:`gallopkit.params.CableParams.sag_stiffness`. Never formed densely:
+  :math:`k_s` = :attr:`gallopkit.parameters.schema.CableParams.sag_stiffness`. Never formed densely:
   one more degree of freedom r (the scaled dynamic tension, massless and undamped) borders
   the matrix, :math:`\begin{bmatrix}\mathbf K & a\mathbf b\\ a\mathbf b^T & -a^2/k_s\end{bmatrix}`,
   whose Schur complement on the cable is :math:`\mathbf K + k_s\mathbf b\mathbf b^T`
@@ -47,8 +47,8 @@ import numpy as np
 import scipy.sparse as sp
 from numpy.polynomial.legendre import leggauss
 
-from . import dampers
-from .params import MAX_FE_ELEMENTS, ParameterError, Params
+from gallopkit.parameters.schema import MAX_FE_ELEMENTS, Params
+from gallopkit.parameters.messages import ParameterError
 
 __all__ = ["Mesh", "Structure", "segment_counts", "discretise", "assemble_structure", "GRADING_RATIO",
            "LAYER_RESOLUTION"]
@@ -347,14 +347,14 @@ class Structure:
         return int(self.plane.size)
 
 
-def assemble_structure(params: Params, mesh: Mesh, devs=None) -> Structure:
+def assemble_structure(params: Params, mesh: Mesh, devs) -> Structure:
     """M, C_d and K of both planes, the devices and the sag on `mesh` (module docstring).
-    `devs` (:class:`gallopkit.dampers.Device` tuple) overrides the devices of `params`."""
+    `devs`: the devices (:class:`gallopkit.cable.dampers.Device` tuple, every coefficient a number)."""
     c = params.cable
     nf = mesh.n_dof
     Ke, Me = mesh.element_matrices(c.tension, c.bending_stiffness, c.mass_per_length)
     Kp, Mp = mesh.assemble(Ke), mesh.assemble(Me)
-    devs = dampers.devices(params) if devs is None else tuple(devs)
+    devs = tuple(devs)
     L = c.length
     trip = {"M": ([], [], []), "C": ([], [], []), "K": ([], [], [])}
     bracket, internal_plane, oscillator = [], [], []

@@ -1,21 +1,21 @@
 r"""Complex modes of any cable from the finite-element model: the ``modal_method: fe`` basis.
 
-The taut-string bases (:mod:`gallopkit.modes`, :mod:`gallopkit.devicemodes`) solve a
+The taut-string bases (:mod:`gallopkit.cable.modes`, :mod:`gallopkit.cable.devicemodes`) solve a
 frequency equation; a cable with bending stiffness or sag has none in closed form that a
 designer's layouts all fit. Here the cable with its devices is discretised
-(:mod:`gallopkit.cablefe`: tensioned Hermite beams or quadratic strings, the sag's rank-one
+(:mod:`gallopkit.structure.cablefe`: tensioned Hermite beams or quadratic strings, the sag's rank-one
 stiffness, the devices and their internal coordinates on their nodes, a graded mesh) and
 its complex modes at zero wind are those of the quadratic pencil
 
 .. math:: (\lambda^2\mathbf M + \lambda\mathbf C_d + \mathbf K)\,\mathbf q = \mathbf 0
 
-(docs/theory.md (F4)), found by sparse shift-invert about 0 (:func:`gallopkit.fe.shift_invert_eigs`:
+(docs/theory.md (F4)), found by sparse shift-invert about 0 (:func:`gallopkit.structure.femodel.shift_invert_eigs`:
 one sparse LU of K per group of degrees of freedom, never a dense solve of the state space).
 
 Band (docs/theory.md (F4))
 --------------------------
 Each plane is solved alone with the internal coordinates of its devices and its sag (both
-planes together when an inclined device couples them, as in :func:`gallopkit.fe.band_groups`).
+planes together when an inclined device couples them, as in :func:`gallopkit.structure.femodel.band_groups`).
 The band of N modes a plane is the rule of the FE model's comparison band: the N oscillatory
 cable modes of smallest :math:`|\lambda|`, the edge halfway to the next, and every other
 eigenvalue below the edge (a real mode of a strong damper, the relaxation root of a massless
@@ -36,12 +36,12 @@ its modal constant is
           \;(+\;2\zeta_s|\lambda_k|\,\mathbf q_k^T\mathbf M_c\mathbf q_k),
 
 the discrete (D5) (paper Eq. A.8), with the inherent damping ratio added per mode as in the
-other bases (:func:`gallopkit.modes.with_inherent_damping`; :math:`\mathbf M_c` the cable's
+other bases (:func:`gallopkit.cable.modes.with_inherent_damping`; :math:`\mathbf M_c` the cable's
 own mass).
 
 Shapes and quadrature
 ---------------------
-A mode's shape at any z is its element interpolation (:meth:`gallopkit.cablefe.Mesh.interpolate`);
+A mode's shape at any z is its element interpolation (:meth:`gallopkit.structure.cablefe.Mesh.interpolate`);
 the galloping system integrates on the elements' own Gauss points
 (:meth:`FEFrame.element_quadrature`), so :math:`\Phi_a` of Eq. (30) is exactly the
 projection :math:`\mathbf Q^T\hat{\mathbf C}\mathbf Q` of the FE aerodynamic damping matrix
@@ -54,12 +54,14 @@ from dataclasses import dataclass
 import numpy as np
 import scipy.sparse as sp
 
-from . import cablefe
-from .fe import FEModel, _is_real, _zero_wind, assemble_fe, band_groups
-from .modes import with_inherent_damping
-from .params import MAX_FE_ELEMENTS, ParameterError, Params
+from gallopkit.structure import cablefe
+from gallopkit.structure.femodel import (FEModel, is_real, zero_wind, assemble_model,
+    band_groups)
+from gallopkit.cable.modes import with_inherent_damping
+from gallopkit.parameters.schema import MAX_FE_ELEMENTS, Params
+from gallopkit.parameters.messages import ParameterError
 
-__all__ = ["FEFrame", "FEModes", "fe_frames", "auto_elements", "ELEMENTS_PER_HALF_WAVE"]
+__all__ = ["FEFrame", "FEModes", "device_fe_frames", "auto_elements", "ELEMENTS_PER_HALF_WAVE"]
 
 #: Bulk elements per half-wave of mode N + 1 (the first above the band) of an 'auto' mesh,
 #: by element kind: the frequency error of mode N is then about 1e-6 or less
@@ -70,7 +72,7 @@ ELEMENTS_PER_HALF_WAVE = {"string": 16, "beam": 8}
 def auto_elements(params: Params, n_modes: int) -> int:
     """Bulk elements of an ``elements: auto`` mesh: :data:`ELEMENTS_PER_HALF_WAVE` per
     half-wave of mode N + 1, at least one per segment between breakpoints (the graded
-    layers of :func:`gallopkit.cablefe.discretise` come on top; docs/theory.md (F5))."""
+    layers of :func:`gallopkit.structure.cablefe.discretise` come on top; docs/theory.md (F5))."""
     kind = "string" if params.cable.bending_stiffness == 0.0 else "beam"
     return int(min(MAX_FE_ELEMENTS, max(ELEMENTS_PER_HALF_WAVE[kind] * (n_modes + 1),
                                         cablefe.breakpoints(params).size - 1)))
@@ -113,7 +115,7 @@ class FEModes:
 
     @property
     def oscillatory(self) -> np.ndarray:
-        return ~_is_real(self.eigenvalue)
+        return ~is_real(self.eigenvalue)
 
 
 def _biorthonormal(lam: np.ndarray, Q: np.ndarray, M, C) -> np.ndarray:
@@ -138,8 +140,8 @@ def _biorthonormal(lam: np.ndarray, Q: np.ndarray, M, C) -> np.ndarray:
 
 
 def _group_modes(model: FEModel, idx: np.ndarray, n_osc: int, zs: float, cable_mass) -> FEModes:
-    lam, label, Qi = _zero_wind(model, idx, n_osc)
-    real = _is_real(lam)
+    lam, label, Qi = zero_wind(model, idx, n_osc)
+    real = is_real(lam)
     lam = np.where(real, lam.real + 0j, lam)
     cable = (label != "u") & ~real & (lam.imag > 0)
     w = np.abs(lam[cable])
@@ -163,7 +165,7 @@ def _group_modes(model: FEModel, idx: np.ndarray, n_osc: int, zs: float, cable_m
         nx = np.einsum("ik,ik->k", np.conj(Q[pl == "x"]), cable_mass @ Q[pl == "x"]).real
         ny = np.einsum("ik,ik->k", np.conj(Q[pl == "y"]), cable_mass @ Q[pl == "y"]).real
         planes[internal] = np.where(nx >= ny, "x", "y")[internal]
-    osc = ~_is_real(lam)
+    osc = ~is_real(lam)
     lam_d = with_inherent_damping(lam, zs, osc)
     g = np.einsum("ik,ik->k", Q, 2.0 * lam_d[None, :] * (M @ Q) + C @ Q)
     if zs:
@@ -178,7 +180,7 @@ def _group_modes(model: FEModel, idx: np.ndarray, n_osc: int, zs: float, cable_m
     return FEModes(model, lam_d, Q, planes, internal, g, edge)
 
 
-def fe_frames(params: Params, n_modes: int | None = None, elements=None, *, split: int = 1, devs=None) -> list:
+def device_fe_frames(params: Params, devs, n_modes: int | None = None, elements=None, *, split: int = 1) -> list:
     """The FE frames of the cable with its devices: one per uncoupled group (x and y, or
     one of both planes with an inclined device), x-dominant first.
 
@@ -191,12 +193,12 @@ def fe_frames(params: Params, n_modes: int | None = None, elements=None, *, spli
         Bulk elements (default ``analysis.elements``; :func:`auto_elements`).
     split : int
         Every element split into this many parts (the finer mesh of an error estimate).
-    devs : tuple of gallopkit.dampers.Device, optional
-        Devices overriding those of `params`.
+    devs : tuple of gallopkit.cable.dampers.Device
+        The devices, every coefficient a number (:func:`gallopkit.structure.tuning.devices`).
     """
     n_modes = params.analysis.n_modes if n_modes is None else int(n_modes)
     ne = _elements(params, n_modes, elements)
-    model = assemble_fe(params, ne, split=split, devs=devs, inherent_ok=True)
+    model = assemble_model(params, ne, devs, split=split, inherent_ok=True)
     c = params.cable
     _, Me = model.mesh.element_matrices(c.tension, 0.0, c.mass_per_length)
     Mp = model.mesh.assemble(Me)
@@ -210,7 +212,7 @@ def fe_frames(params: Params, n_modes: int | None = None, elements=None, *, spli
 
 
 class FEFrame:
-    """A modal set of FE modes (module docstring), the frame interface of :mod:`gallopkit.basis`."""
+    """A modal set of FE modes (module docstring), the frame interface of :mod:`gallopkit.cable.basis`."""
 
     method = "fe"
 

@@ -19,11 +19,12 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .dampers import Device
-from .modes import RootFindingError, optimal_coefficient
-from .params import ParameterError, Params
+from gallopkit.cable.dampers import Device
+from gallopkit.cable.modes import RootFindingError, optimal_coefficient
+from gallopkit.parameters.messages import ParameterError
+from gallopkit.parameters.schema import Params
 
-__all__ = ["TuningResult", "maximise", "damping_of_mode"]
+__all__ = ["TuningResult", "maximise", "damping_of_mode", "devices"]
 
 
 @dataclass(frozen=True)
@@ -79,10 +80,10 @@ def tuned_mode(params: Params, devs, index: int, mode: int, method: str) -> tupl
     damped below :data:`LOCALISED_DAMPING`, of the plane whose mode N moves most along the
     device's direction at the device (any normalisation of the shapes).
     """
-    from .structure import cable_frames
+    from gallopkit.structure.frames import device_frames
 
     d = devs[index]
-    frames = cable_frames(params, mode + 2, method, devs)
+    frames = device_frames(params, devs, mode + 2, method)
     z = np.array([d.position * params.cable.length])
     zz = np.linspace(0.0, params.cable.length, 101)
     best, zeta = -1.0, None
@@ -120,7 +121,6 @@ def maximise(params: Params, damper: int = 0, mode: int | None = None, method: s
     """
     from scipy.optimize import minimize_scalar
 
-    from .dampers import devices
 
     if not params.dampers:
         raise ParameterError("dampers is empty: there is no device to tune")
@@ -183,3 +183,28 @@ def maximise(params: Params, damper: int = 0, mode: int | None = None, method: s
         raise RootFindingError(f"dampers.{damper}: the search for the optimum of mode {mode} did not converge")
     c = math.exp(x)
     return TuningResult(c, z, mode, method, c / cab.impedance, damper, evals)
+
+def devices(params, method: str | None = None) -> tuple[Device, ...]:
+    """The devices of a study, with each coefficient resolved into a number [N s/m].
+
+    ``'optimal'`` is the Krenk optimum of Eq. (42) for ``tuned_mode`` (as the paper);
+    ``'maximise'`` is the coefficient that maximises that mode's damping ratio with the
+    device's other properties as given (:func:`gallopkit.structure.tuning.maximise`, with `method`,
+    default ``params.analysis.modal_method``).
+    """
+    cab = params.cable
+    out = []
+    for d in params.dampers:
+        c = d.coefficient
+        if c == "optimal":
+            c = optimal_coefficient(cab.tension, cab.mass_per_length, cab.length, d.position, d.tuned_mode)
+        elif c == "maximise":
+            c = math.nan  # resolved below, once the other devices are known
+        out.append(Device(float(d.position), float(d.angle), float(c), float(d.stiffness), float(d.inertance),
+                          d.support_stiffness, d.loss_factor))
+    for i, d in enumerate(params.dampers):
+        if d.coefficient == "maximise":
+
+            res = maximise(params, i, d.tuned_mode, method, _devices=tuple(out))
+            out[i] = out[i].with_coefficient(res.coefficient)
+    return tuple(out)

@@ -19,39 +19,39 @@ studies on those; plotting on studies.eigenvalues; artefacts on plotting and pap
 explorer on plotting and studies; pipeline on artefacts, files and paper; notebook on artefacts
 and studies.common.
 """
-from .files import EXAMPLE_BRIDGE, NOTEBOOKS_DIR, PAPER_PARAMS, PARAMS_DIR
-from .paper import FIG4_CASES, FIG5_CASES, INFERRED_INPUTS, PAPER_CITATION, PAPER_FIG5
-from .studies.common import QUICK_WIND_STEP, wind_speeds, with_search_limit
-from .studies.fig2_mode_shapes import mode_shapes, mode_shapes_findings, mode_shapes_table
-from .studies.eigenvalues import critical_speed_table, max_growth_rate
-from .studies.fig3_eigenvalues import eigenvalue_findings, system_modes_table
-from .studies.fig4_damper_and_coupling import damper_and_coupling_findings, growth_rate_slopes
-from .studies.fig5_complex_modes import complex_modes_findings
-from .studies.aero_coefficients import (coefficient_set_params, coefficient_sets, coefficient_sets_table,
-                                        plane_coupling_effects, plane_coupling_verdicts)
-from .studies.exact_vs_asymptotic import exact_vs_asymptotic, exact_vs_asymptotic_findings
-from .studies.mode_convergence import convergence_findings, convergence_table
-from .studies.damper_design_map import design_map, design_map_findings, design_map_table
-from .studies.damper_hardware import SWEEPS, hardware_findings, hardware_sweep, hardware_table, hardware_values
-from .studies.real_cables import (cable_properties, cable_variants, real_cable_damping, real_cable_speeds,
-                                  real_cable_truncation, real_cables_findings, real_cables_table)
-from .studies.wind_direction import (wind_direction_findings, wind_direction_speeds, wind_direction_table,
-                                     wind_direction_yaws)
-from .studies.dry_galloping import (dry_galloping_criteria, dry_galloping_damping, dry_galloping_findings,
-                                    dry_galloping_reynolds, dry_galloping_speeds, dry_galloping_table,
-                                    dry_galloping_yaws)
-from .studies.bridge import (bridge_file, bridge_findings, bridge_numbers, bridge_scruton_failures,
-                             bridge_sizing_table, bridge_study, checked_min_scruton, checked_modes, stays_by_length,
-                             study_bridge)
-from .plotting import (FIG4_STYLES, FIG5_STYLES, STYLE, aero_coefficients_figure, design_map_figure,
-                       exact_vs_asymptotic_figure, explorer_figure, fig2_mode_shapes, fig3_eigenvalues, hardware_figure,
-                       max_growth_figure, mode_convergence_figure, png_bytes, real_cables_figure, style,
-                       wind_direction_figure, dry_galloping_figure, bridge_figure, bridge_sizing_figure)
-from .artefacts import Artefacts, FigureFiles, read_table
-from .explorer import Explorer, explore
-from .pipeline import KERNEL, NOTEBOOKS, execute_notebook, run
-from .notebook import md, reference_text, setup, speed_text
-from .studies.common import reference_of
+from gallopkit.workbook.files import EXAMPLE_BRIDGE, NOTEBOOKS_DIR, PAPER_PARAMS, PARAMS_DIR
+from gallopkit.workbook.paper import FIG4_CASES, FIG5_CASES, INFERRED_INPUTS, PAPER_CITATION, PAPER_FIG5
+from gallopkit.workbook.studies.common import QUICK_WIND_STEP, wind_speeds, with_search_limit
+from gallopkit.workbook.studies.fig2_mode_shapes import mode_shapes, mode_shapes_findings, mode_shapes_table
+from gallopkit.workbook.studies.eigenvalues import critical_speed_table, max_growth_rate
+from gallopkit.workbook.studies.fig3_eigenvalues import eigenvalue_findings, system_modes_table
+from gallopkit.workbook.studies.fig4_damper_and_coupling import damper_and_coupling_findings, growth_rate_slopes
+from gallopkit.workbook.studies.fig5_complex_modes import complex_modes_findings
+from gallopkit.workbook.studies.aero_coefficients import (coefficient_set_params, coefficient_sets,
+    coefficient_sets_table, plane_coupling_effects, plane_coupling_verdicts)
+from gallopkit.workbook.studies.exact_vs_asymptotic import exact_vs_asymptotic, exact_vs_asymptotic_findings
+from gallopkit.workbook.studies.mode_convergence import convergence_findings, convergence_table
+from gallopkit.workbook.studies.damper_design_map import design_map, design_map_findings, design_map_table
+from gallopkit.workbook.studies.damper_hardware import (SWEEPS, hardware_findings, hardware_sweep, hardware_table,
+    hardware_values)
+from gallopkit.workbook.studies.real_cables import (cable_properties, cable_variants, real_cable_damping,
+    real_cable_speeds, real_cable_truncation, real_cables_findings, real_cables_table)
+from gallopkit.workbook.studies.wind_direction import (wind_direction_findings, wind_direction_speeds,
+    wind_direction_table, wind_direction_yaws)
+from gallopkit.workbook.studies.dry_galloping import (dry_galloping_criteria, dry_galloping_damping,
+    dry_galloping_findings, dry_galloping_reynolds, dry_galloping_speeds, dry_galloping_table, dry_galloping_yaws)
+from gallopkit.workbook.studies.bridge import (bridge_file, bridge_findings, bridge_numbers,
+    bridge_scruton_failures, bridge_sizing_table, bridge_study, checked_min_scruton, checked_modes,
+    stays_by_length, study_bridge)
+from gallopkit.workbook.plotting import (FIG4_STYLES, FIG5_STYLES, STYLE, aero_coefficients_figure,
+    design_map_figure, exact_vs_asymptotic_figure, explorer_figure, fig2_mode_shapes, fig3_eigenvalues,
+    hardware_figure, max_growth_figure, mode_convergence_figure, png_bytes, real_cables_figure, style,
+    wind_direction_figure, dry_galloping_figure, bridge_figure, bridge_sizing_figure)
+from gallopkit.workbook.artefacts import Artefacts, FigureFiles, read_table
+from gallopkit.workbook.explorer import Explorer, explore
+from gallopkit.workbook.pipeline import KERNEL, NOTEBOOKS, execute_notebook, run
+from gallopkit.workbook.notebook import md, reference_text, setup, speed_text
+from gallopkit.workbook.studies.common import reference_of
 
 __all__ = [
     # package data and the paper

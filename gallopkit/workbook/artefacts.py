@@ -9,7 +9,7 @@ byte-reproducible: the same inputs write the same bytes.
   No creation dates.
 - Tables: CSV with a commented header (lines starting ``#``: study, version, parameters);
   read them back with ``pandas.read_csv(path, comment="#")``.
-- Datasets: :func:`gallopkit.dataset.save`, with ``study``, ``reference``, ``params`` and
+- Datasets: :func:`gallopkit.files.netcdf.save`, with ``study``, ``reference``, ``params`` and
   ``gallopkit_version`` attrs.
 - ``summary.json``: the study's title, its findings (sentences computed by the notebook)
   and its files, read by the results index (:mod:`gallopkit.workbook.pipeline`).
@@ -26,11 +26,12 @@ from pathlib import Path
 
 import numpy as np
 
-from .. import __version__
-from ..dataset import save
-from ..params import Params, params_to_yaml
-from .paper import PAPER_CITATION
-from .plotting import style
+from gallopkit._version import __version__
+from gallopkit.files.netcdf import save
+from gallopkit.parameters.schema import Params
+from gallopkit.parameters.load import params_to_yaml
+from gallopkit.workbook.paper import PAPER_CITATION
+from gallopkit.workbook.plotting import style
 
 __all__ = ["Artefacts", "FigureFiles", "read_table"]
 
@@ -62,7 +63,7 @@ def _quiet_font_subsetting():
 def _bridge_yaml(bridge) -> str:
     """A bridge's inputs as YAML, its stays (those computed, e.g. a quick run's few) as a
     commented cable table at the end."""
-    from ..bridges.spec import cable_table_csv
+    from gallopkit.scaleout.bridges.spec import cable_table_csv
 
     table = cable_table_csv(bridge.stays, bridge.cables_source)
     return bridge.to_yaml() + "# stays (cable table):\n" + "".join(f"# {line}\n" for line in table.splitlines())
@@ -90,15 +91,15 @@ class Artefacts:
         Folder of the study's artefacts (created if missing).
     study : str
         The study (notebook) name, e.g. ``'fig5_complex_modes'``.
-    params : Params or gallopkit.bridges.Bridge
+    params : Params or gallopkit.scaleout.bridges.Bridge
         The parameters the artefacts are computed from (recorded in each as YAML; a bridge
-        as its :meth:`~gallopkit.bridges.Bridge.to_yaml`).
+        as its :meth:`~gallopkit.scaleout.bridges.Bridge.to_yaml`).
     title : str
         One-line description of the study (figure titles in the metadata, the index).
     """
 
     def __init__(self, output_dir, study: str, params, title: str):
-        from ..bridges import Bridge
+        from gallopkit.scaleout.bridges import Bridge
 
         if not isinstance(params, (Params, Bridge)):
             raise TypeError(f"params must be gallopkit.Params or gallopkit.bridges.Bridge, got {type(params).__name__}")

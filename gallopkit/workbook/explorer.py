@@ -24,10 +24,12 @@ from collections.abc import Mapping, Sequence
 
 import xarray as xr
 
-from ..dataset import eigenvalues
-from ..modes import RootFindingError, optimal_coefficient
-from ..params import ParameterError, Params, with_overrides
-from .plotting import explorer_figure, png_bytes
+from gallopkit.galloping.spectrum import eigenvalues
+from gallopkit.cable.modes import RootFindingError, optimal_coefficient
+from gallopkit.parameters.messages import ParameterError
+from gallopkit.parameters.schema import Params
+from gallopkit.parameters.overrides import with_overrides
+from gallopkit.workbook.plotting import explorer_figure, png_bytes
 
 __all__ = ["HARDWARE", "Explorer", "explore"]
 

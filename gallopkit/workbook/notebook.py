@@ -7,9 +7,10 @@ shows a sentence built from the results as Markdown (the notebooks type no resul
 """
 from __future__ import annotations
 
-from ..params import Params, load_params
-from .artefacts import Artefacts
-from .studies.common import with_search_limit
+from gallopkit.parameters.schema import Params
+from gallopkit.parameters.load import load_params
+from gallopkit.workbook.artefacts import Artefacts
+from gallopkit.workbook.studies.common import with_search_limit
 
 __all__ = ["md", "reference_text", "setup", "speed_text"]
 
@@ -23,7 +24,7 @@ def setup(params_file, output_dir, name: str, title: str, quick: bool = False,
     `name` with `title` in `output_dir`, and prints the version line: gallopkit's version,
     the parameters, `quick`, and the reference values compared against (or that there are none).
     """
-    from .. import __version__
+    from gallopkit._version import __version__
 
     params = with_search_limit(load_params(params_file), search_limit)
     out = Artefacts(output_dir, name, params, title)

@@ -2,7 +2,7 @@
 
 Every value here names the place in the paper it comes from. The studies and tables compare
 against the same numbers and words as data, the ``reference:`` block of ``params/paper.yaml``
-(:class:`gallopkit.params.ReferenceParams`; a test keeps the two equal), so that a file of
+(:class:`gallopkit.parameters.schema.ReferenceParams`; a test keeps the two equal), so that a file of
 another cable, without the block, is compared against nothing. The inputs the paper does not state
 (:data:`INFERRED_INPUTS`) are gallopkit's, with the reasoning in docs/theory.md.
 
@@ -11,7 +11,7 @@ their parameter files (``aerodynamics.source`` names each), not here.
 """
 from __future__ import annotations
 
-from ..references import PAPER_KEY, REFERENCES, full
+from gallopkit.references import PAPER_KEY, REFERENCES, full
 
 __all__ = [
     "PAPER_TITLE",

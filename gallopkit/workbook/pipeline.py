@@ -30,13 +30,14 @@ import time
 from dataclasses import dataclass
 from pathlib import Path
 
-from .. import __version__
-from ..dataset import (folder_lock, interrupted, interruptible, remove_stale, temporary_beside, temporary_folder,
-                       uninterrupted)
-from ..params import ParameterError, load_params
-from .artefacts import read_table
-from .files import NOTEBOOKS_DIR, PAPER_PARAMS
-from .paper import INFERRED_INPUTS
+from gallopkit._version import __version__
+from gallopkit.files.temporaries import folder_lock, remove_stale, temporary_beside, temporary_folder
+from gallopkit.files.interrupts import interrupted, interruptible, uninterrupted
+from gallopkit.parameters.messages import ParameterError
+from gallopkit.parameters.load import load_params
+from gallopkit.workbook.artefacts import read_table
+from gallopkit.workbook.files import NOTEBOOKS_DIR, PAPER_PARAMS
+from gallopkit.workbook.paper import INFERRED_INPUTS
 
 __all__ = ["run", "execute_notebook", "NOTEBOOKS", "KERNEL", "write_index", "strip_widget_state"]
 

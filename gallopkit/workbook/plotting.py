@@ -14,8 +14,8 @@ from contextlib import contextmanager
 
 import numpy as np
 
-from ..system import CASE_NAMES
-from .studies.eigenvalues import max_growth_rate
+from gallopkit.galloping.system import CASE_NAMES
+from gallopkit.workbook.studies.eigenvalues import max_growth_rate
 
 __all__ = [
     "STYLE",
@@ -306,7 +306,7 @@ def mode_convergence_figure(ds):
     """Critical speed against the modes a plane N: (a) without inherent damping, both methods
     and the FE reference; (b) each inherent damping ratio (exact modes, and asymptotic if
     present); the structural mode that goes unstable is written at each point.
-    `ds` from :func:`gallopkit.fe.convergence_study`."""
+    `ds` from :func:`gallopkit.fe.convergence.convergence_study`."""
     import matplotlib as mpl
 
     N = ds.n_modes.values
@@ -655,7 +655,7 @@ def wind_direction_figure(ds, coefficient_set: str | None = None, table_step: fl
         ap.set_rticks([r for r in np.linspace(0.0, lim, 4)][1:])
         ap.tick_params(axis="y", labelsize=6.5)
         ticks = [t for t in (0.0, 30.0, 60.0, 90.0, 120.0, 150.0, 180.0)]
-        from ..windgeometry import wind_geometry
+        from gallopkit.aerodynamics.geometry import wind_geometry
 
         inc = float(ds.attrs["inclination_deg"])
         ap.set_xticks(np.radians(ticks), [f"β {t:g}°\nΦ {wind_geometry(inc, t).cable_wind_angle:.0f}°" for t in ticks],
@@ -722,8 +722,9 @@ def dry_galloping_figure(speeds, damping, reynolds):
     damping ratio, with the PTI limit Sc = 10 (dotted); (c) the table's C_D and
     2C_D + Re dC_D/dRe against Re, the Re_N over the cable at onset shaded and the crisis range
     hatched; (d) Re_N along the cable at onset, the part inside the crisis marked."""
-    from .. import criteria
-    from ..params import _yaml_load, parse_params
+    from gallopkit.galloping import criteria
+    from gallopkit.parameters.yaml12 import load_yaml
+    from gallopkit.parameters.validate import parse_params
 
     lim = float(speeds.attrs["search_limit_m_s"])
     with style():
@@ -749,7 +750,7 @@ def dry_galloping_figure(speeds, damping, reynolds):
         aa.set_xlabel("yaw β from the cable's vertical plane [deg]")
         aa.set_title(f"(a) against the yaw (triangles: stable to {lim:g} m/s)")
         aa.legend(fontsize=6.5, loc="lower center")
-        p = parse_params(_yaml_load(damping.attrs["params"]))
+        p = parse_params(load_yaml(damping.attrs["params"]))
         z10 = criteria.PTI_SCRUTON_LIMIT * p.wind.air_density * p.cable.width ** 2 / p.cable.mass_per_length
         ab.axvline(100.0 * z10, color=_GREY, lw=0.8, ls=":", label="PTI Sc = 10")
         ab.set_xlabel(f"inherent damping ratio ζ [%], yaw {damping.attrs['yaw_deg']:g} deg")
@@ -818,7 +819,7 @@ def bridge_figure(ds):
     from matplotlib.colors import ListedColormap
     from matplotlib.patches import Patch
 
-    from .studies.bridge import stays_by_length
+    from gallopkit.workbook.studies.bridge import stays_by_length
 
     order = stays_by_length(ds)
     ids = ds.cable.values.astype(str)[order]
@@ -906,7 +907,7 @@ def bridge_sizing_figure(ds, stays=None):
     the allowed position, the design speed dashed (a curve ends at the top where the stay is
     stable up to the search limit); (b) the least Scruton number of the checked modes, the
     limit dashed; the required coefficient of each stay dotted."""
-    from .studies.bridge import stays_by_length
+    from gallopkit.workbook.studies.bridge import stays_by_length
 
     ids = ds.cable.values.astype(str)
     if stays is None:

@@ -23,10 +23,72 @@ shortest).
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass
+from typing import Literal
+from pydantic import Field, model_validator
+from gallopkit.parameters.schema import Model, bounded
+from gallopkit.parameters.messages import (number)
 
-from .spec import FanGeometry, Stay
 
-__all__ = ["fan_stays"]
+__all__ = ["FanGeometry", "Stay", "fan_stays"]
+
+
+class FanGeometry(Model):
+    """Inputs of the fan generator (:func:`gallopkit.scaleout.bridges.geometry.fan_stays`)."""
+
+    type: Literal["fan"] = "fan"
+    pylons: int = bounded(1, 10, integer=True, description="Pylons")
+    main_span: float = bounded(10.0, 5000.0, unit="m", description="Main span between two pylons (or the span "
+                                                                    "of a single pylon's long side)")
+    side_span: float = bounded(10.0, 5000.0, unit="m", description="Side span, pylon to pier")
+    stays_per_side: int = bounded(1, 200, integer=True, description="Stays on each side of a pylon, per plane")
+    first_anchor: float = bounded(0.0, 1000.0, gt=True, unit="m",
+                                 description="Deck distance from the pylon to the first (shortest) stay")
+    main_spacing: float = bounded(0.5, 100.0, unit="m", description="Deck anchor spacing in the main span")
+    side_spacing: float = bounded(0.5, 100.0, unit="m", description="Deck anchor spacing in the side span")
+    pylon_anchor_bottom: float = bounded(1.0, 1000.0, unit="m",
+                                        description="Height above the deck of the lowest pylon anchorage")
+    pylon_anchor_top: float = bounded(1.0, 1000.0, unit="m",
+                                     description="Height above the deck of the highest pylon anchorage")
+    deck_height: float = bounded(0.0, 1000.0, unit="m", description="Deck (lower anchorage) above the ground")
+    deck_load: float = bounded(1e3, 1e7, unit="N/m", description="Dead load of the deck per length")
+    cable_planes: int = bounded(1, 4, integer=True, default=1,
+                               description="Planes of stays sharing the deck load (the table lists one plane)")
+    strand_area: float = bounded(1e-5, 1e-2, unit="m2", description="Steel area of one strand")
+    strand_breaking_load: float = bounded(1e3, 1e7, unit="N", description="Breaking load of one strand")
+    strand_mass: float = bounded(0.1, 100.0, unit="kg/m", description="Mass per length of one strand")
+    utilisation: float = bounded(0.05, 0.8, description="Dead-load tension over the breaking load of the stay")
+    mass_factor: float = bounded(1.0, 3.0, default=1.0,
+                                description="Stay mass over the strands' mass (sheath, wax, pipe)")
+    diameter_per_sqrt_strand: float = bounded(1e-3, 1.0, unit="m",
+                                             description="Outer diameter of the stay pipe per sqrt(strands)")
+    source: str = Field(min_length=1, description="Where the inputs come from (and which are illustrative)")
+
+    @model_validator(mode="after")
+    def _fits(self):
+        if self.pylon_anchor_top < self.pylon_anchor_bottom:
+            raise ValueError(f"bridge.geometry: pylon_anchor_top = {number(self.pylon_anchor_top)} must not lie below "
+                             f"pylon_anchor_bottom = {number(self.pylon_anchor_bottom)}")
+        n = self.stays_per_side
+        for side, span, s in (("main", 0.5 * self.main_span if self.pylons > 1 else self.main_span,
+                               self.main_spacing), ("side", self.side_span, self.side_spacing)):
+            reach = self.first_anchor + (n - 1) * s
+            if reach > span:
+                raise ValueError(f"bridge.geometry: {n} stays from {number(self.first_anchor)} m at "
+                                 f"{number(s)} m spacing reach {number(reach)} m, beyond the {side} span's "
+                                 f"{number(span)} m{' (half the main span)' if side == 'main' and self.pylons > 1 else ''}")
+        return self
+
+
+@dataclass(frozen=True)
+class Stay:
+    """One row of the cable table: its id, its cable section and its own damper (if any)."""
+
+    id: str
+    line: int
+    cable: dict
+    damper_position: float | None = None
+    damper_coefficient: float | None = None
 
 
 def fan_stays(g: FanGeometry) -> tuple[list[Stay], str]:

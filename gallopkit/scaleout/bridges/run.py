@@ -1,12 +1,12 @@
 """A whole bridge on dask.distributed: one task per stay, results streamed to disk, resumable
 (the Bridges page of the docs; ``gallopkit bridge``).
 
-:func:`run_bridge` computes every stay (:func:`gallopkit.bridges.stay.solve_stay`) on a
+:func:`run_bridge` computes every stay (:func:`gallopkit.scaleout.bridges.stay.solve_stay`) on a
 :class:`distributed.LocalCluster` of its own, on an existing scheduler (any
 dask.distributed deployment: dask-jobqueue, Kubernetes), or in this process
 (``workers=0``). A few stays are in flight at a time; each finished stay is written at
 once to ``OUTPUT.partial/`` (one checksummed slab a stay, the store of
-:mod:`gallopkit.sweep`), so the client's memory does not grow with the bridge and an
+:mod:`gallopkit.scaleout.sweep`), so the client's memory does not grow with the bridge and an
 interrupted run keeps the stays it finished: ``resume=True`` continues from them, and
 the file is then the same, byte for byte, as that of an uninterrupted run. A stay whose
 computation raises is recorded (``status`` 1, ``failure_reason``) and the others complete.
@@ -21,13 +21,16 @@ from pathlib import Path
 import numpy as np
 import xarray as xr
 
-from .. import __version__, references
-from ..dataset import (CHECKSUMS_ATTR, CRC_ATTR, FileIntegrityError, interruptible, remove_stale, seal,
-                       temporary_beside, uninterrupted)
-from ..params import ParameterError
-from ..sweep import _client, _close, _Partial
-from .spec import Bridge, cable_table_csv
-from .stay import STAY_VARIABLES, checked_mask, failed_stay, solve_stay, stay_shapes
+from gallopkit._version import __version__
+from gallopkit import references
+from gallopkit.files.netcdf import CHECKSUMS_ATTR, CRC_ATTR, FileIntegrityError, seal
+from gallopkit.files.interrupts import interruptible, uninterrupted
+from gallopkit.files.temporaries import remove_stale, temporary_beside
+from gallopkit.parameters.messages import ParameterError
+from gallopkit.scaleout.sweep import client_for, close_client
+from gallopkit.files.slabs import SlabStore
+from gallopkit.scaleout.bridges.spec import Bridge, cable_table_csv
+from gallopkit.scaleout.bridges.stay import STAY_VARIABLES, checked_mask, failed_stay, solve_stay, stay_shapes
 
 __all__ = ["run_bridge", "bridge_dataset", "summary_rows", "summary_text"]
 
@@ -103,7 +106,7 @@ def run_bridge(bridge: Bridge, *, output=None, workers: int | None = None, sched
     Parameters
     ----------
     bridge : Bridge
-        From :func:`gallopkit.bridges.load_bridge`.
+        From :func:`gallopkit.scaleout.bridges.load_bridge`.
     output : path, optional
         netCDF file, written (checksummed, atomically) when every stay is done; meanwhile
         the finished stays are in ``OUTPUT.partial/``.
@@ -132,7 +135,7 @@ def run_bridge(bridge: Bridge, *, output=None, workers: int | None = None, sched
         if output is not None:
             output = Path(output)
             remove_stale(output.parent, output.name)
-            store = _Partial(output, _identity(bridge), kind="bridge")
+            store = SlabStore(output, _identity(bridge), kind="bridge")
             store.acquire(resume)
         try:
             results = _compute(bridge, store, workers, scheduler, progress)
@@ -272,7 +275,7 @@ def _variable(f, name, dims, values, attrs, chunks) -> None:
 def _distributed(bridge, todo, workers, scheduler, keep) -> None:
     from distributed import as_completed
 
-    client, cluster = _client(workers if workers is not None else (os.cpu_count() or 1), scheduler)
+    client, cluster = client_for(workers if workers is not None else (os.cpu_count() or 1), scheduler)
     try:
         n_workers = max(1, len(client.scheduler_info()["workers"]))
         # the longest stays first (they cost most): the last tasks are short, and no worker
@@ -304,7 +307,7 @@ def _distributed(bridge, todo, workers, scheduler, keep) -> None:
                 submit()
                 pending.add(list(flight)[-1])
     finally:
-        _close(client, cluster)
+        close_client(client, cluster)
 
 
 def _frame(bridge: Bridge):

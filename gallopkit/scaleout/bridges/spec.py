@@ -6,7 +6,7 @@ criteria, and the study sections every stay shares (the Bridges page of the docs
     name: example-fan-bridge
     bridge:
       cables: example_cables.csv     # one row per stay, relative to this file; or
-      geometry: {...}                # a fan generator (gallopkit.bridges.geometry)
+      geometry: {...}                # a fan generator (gallopkit.scaleout.bridges.geometry)
     cable: {structural_damping_ratio: 0.0005}   # optional: defaults of the optional columns
     design:
       wind_speed: 45.0               # m/s at the reference height: no stay may gallop below it
@@ -19,7 +19,7 @@ criteria, and the study sections every stay shares (the Bridges page of the docs
     aerodynamics: {...}
     analysis: {...}
 
-Every stay becomes one :class:`gallopkit.params.Params`: its row's cable, the file's
+Every stay becomes one :class:`gallopkit.parameters.schema.Params`: its row's cable, the file's
 ``cable`` defaults for what the row leaves out, and the shared sections. A stay without
 damper columns takes the file's ``dampers`` as written (positions as d/L, ``optimal``
 resolved for its own cable); with ``damper_position`` and ``damper_coefficient`` the
@@ -33,16 +33,19 @@ import math
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Literal, Union
-
 import numpy as np
 from pydantic import Field, ValidationError, model_validator
+from gallopkit.parameters.schema import MAX_WIND_SPEED, CableParams, Params, Model, bounded
+from gallopkit.parameters.messages import (ParameterError, clip, file_name, number,
+    short)
+from gallopkit.parameters.overrides import apply_items, override_items
+from gallopkit.parameters.validate import format_error, parse_params
+from gallopkit.parameters.text import read_text
+from gallopkit.parameters.tables import resolve_table
+from gallopkit.parameters.load import read_yaml
+from gallopkit.scaleout.bridges.geometry import FanGeometry, Stay
 
-from ..params import (MAX_WIND_SPEED, CableParams, ParameterError, Params, _apply_items, _clip, _file_name,
-                      _format_error, _g, _Model, _override_items, _range, _read_text, _resolve_table, _short,
-                      parse_params, read_yaml)
-
-__all__ = ["Bridge", "Stay", "DesignParams", "load_bridge", "read_cable_table", "cable_table_csv",
-           "CABLE_COLUMNS", "MAX_STAYS"]
+__all__ = ["Bridge", "DesignParams", "load_bridge", "read_cable_table", "cable_table_csv", "CABLE_COLUMNS", "MAX_STAYS"]
 
 #: Most stays of one bridge.
 MAX_STAYS = 2000
@@ -69,61 +72,61 @@ _CABLE_FIELDS = ("length", "tension", "mass_per_length", "width", "inclination",
 _SECTION_KEYS = ("name", "description", "bridge", "cable", "design", "dampers", "wind", "aerodynamics", "analysis")
 
 
-class YawRange(_Model):
+class YawRange(Model):
     """Evenly spaced yaws [deg] from each stay's vertical plane (90 = normal to it)."""
 
-    start: float = _range(-360.0, 360.0, unit="deg", description="First yaw")
-    stop: float = _range(-360.0, 360.0, unit="deg", description="Last yaw (included)")
-    count: int = _range(1, 721, integer=True, description="Yaws")
+    start: float = bounded(-360.0, 360.0, unit="deg", description="First yaw")
+    stop: float = bounded(-360.0, 360.0, unit="deg", description="Last yaw (included)")
+    count: int = bounded(1, 721, integer=True, description="Yaws")
 
     @model_validator(mode="after")
     def _span(self):
         if self.count == 1 and self.stop != self.start:
-            raise ValueError(f"design.yaw: count = 1 takes start only (start = {_g(self.start)}, "
-                             f"stop = {_g(self.stop)}); give stop = start or count >= 2")
+            raise ValueError(f"design.yaw: count = 1 takes start only (start = {number(self.start)}, "
+                             f"stop = {number(self.stop)}); give stop = start or count >= 2")
         if self.count > 1 and self.stop <= self.start:
-            raise ValueError(f"design.yaw: stop = {_g(self.stop)} must exceed start = {_g(self.start)}")
+            raise ValueError(f"design.yaw: stop = {number(self.stop)} must exceed start = {number(self.start)}")
         return self
 
     def values(self) -> np.ndarray:
         return np.linspace(self.start, self.stop, self.count)
 
 
-class DamperHeight(_Model):
+class DamperHeight(Model):
     """A damper position given as a height above the deck anchorage [m]: d = h / sin(inclination)."""
 
-    height: float = _range(0.0, 1e3, gt=True, unit="m", description="Height of the damper above the deck anchorage")
+    height: float = bounded(0.0, 1e3, gt=True, unit="m", description="Height of the damper above the deck anchorage")
 
 
-class CoefficientGrid(_Model):
+class CoefficientGrid(Model):
     r"""The damper coefficients of the sizing, as multiples of the Krenk optimum of mode 1 at
     the allowed position, :math:`c_{opt,1} = \sqrt{Tm}/(\pi\,d/L)` (docs/theory.md (S3), the paper's Eq. 42),
     log-spaced; the smallest that meets the design is then refined by bisection to `rtol`."""
 
-    start: float = _range(1e-4, 1e3, gt=True, description="Smallest multiple of c_opt,1")
-    stop: float = _range(1e-4, 1e3, gt=True, description="Largest multiple of c_opt,1")
-    count: int = _range(2, 200, integer=True, description="Coefficients of the grid")
-    rtol: float = _range(1e-6, 0.5, description="Relative tolerance of the refined coefficient")
+    start: float = bounded(1e-4, 1e3, gt=True, description="Smallest multiple of c_opt,1")
+    stop: float = bounded(1e-4, 1e3, gt=True, description="Largest multiple of c_opt,1")
+    count: int = bounded(2, 200, integer=True, description="Coefficients of the grid")
+    rtol: float = bounded(1e-6, 0.5, description="Relative tolerance of the refined coefficient")
 
     @model_validator(mode="after")
     def _span(self):
         if self.stop <= self.start:
-            raise ValueError(f"design.coefficients: stop = {_g(self.stop)} must exceed start = {_g(self.start)}")
+            raise ValueError(f"design.coefficients: stop = {number(self.stop)} must exceed start = {number(self.start)}")
         return self
 
     def factors(self) -> np.ndarray:
         return np.geomspace(self.start, self.stop, self.count)
 
 
-class DesignParams(_Model):
+class DesignParams(Model):
     """What every stay must meet, and the damper the sizing may use (the Bridges page of the docs)."""
 
-    wind_speed: float = _range(0.0, MAX_WIND_SPEED, gt=True, unit="m/s",
+    wind_speed: float = bounded(0.0, MAX_WIND_SPEED, gt=True, unit="m/s",
                                description="Design U(z_e): no stay may gallop below it at any yaw")
-    scruton_min: float = _range(0.0, 1e4, default=10.0,
+    scruton_min: float = bounded(0.0, 1e4, default=10.0,
                                 description="Least Scruton number m zeta/(rho D^2) of every checked mode "
                                             "(PTI DC45.1-18, FHWA-HRT-05-083: 10)")
-    scruton_modes: int | None = _range(1, 400, integer=True, default=None,
+    scruton_modes: int | None = bounded(1, 400, integer=True, default=None,
                                        description="Modes 1..n of each damped plane the Scruton limit applies to "
                                                    "(default: every retained mode)")
     yaw: YawRange = Field(default_factory=lambda: YawRange(start=0.0, stop=180.0, count=19))
@@ -136,58 +139,11 @@ class DesignParams(_Model):
     def _position(self):
         a = self.damper_position
         if isinstance(a, float) and not 0.0 < a < 0.5:
-            raise ValueError(f"design.damper_position = {_g(a)}: allowed is 0 < d/L < 0.5, or {{height: h}} in m")
+            raise ValueError(f"design.damper_position = {number(a)}: allowed is 0 < d/L < 0.5, or {{height: h}} in m")
         return self
 
 
-class FanGeometry(_Model):
-    """Inputs of the fan generator (:func:`gallopkit.bridges.geometry.fan_stays`)."""
-
-    type: Literal["fan"] = "fan"
-    pylons: int = _range(1, 10, integer=True, description="Pylons")
-    main_span: float = _range(10.0, 5000.0, unit="m", description="Main span between two pylons (or the span "
-                                                                    "of a single pylon's long side)")
-    side_span: float = _range(10.0, 5000.0, unit="m", description="Side span, pylon to pier")
-    stays_per_side: int = _range(1, 200, integer=True, description="Stays on each side of a pylon, per plane")
-    first_anchor: float = _range(0.0, 1000.0, gt=True, unit="m",
-                                 description="Deck distance from the pylon to the first (shortest) stay")
-    main_spacing: float = _range(0.5, 100.0, unit="m", description="Deck anchor spacing in the main span")
-    side_spacing: float = _range(0.5, 100.0, unit="m", description="Deck anchor spacing in the side span")
-    pylon_anchor_bottom: float = _range(1.0, 1000.0, unit="m",
-                                        description="Height above the deck of the lowest pylon anchorage")
-    pylon_anchor_top: float = _range(1.0, 1000.0, unit="m",
-                                     description="Height above the deck of the highest pylon anchorage")
-    deck_height: float = _range(0.0, 1000.0, unit="m", description="Deck (lower anchorage) above the ground")
-    deck_load: float = _range(1e3, 1e7, unit="N/m", description="Dead load of the deck per length")
-    cable_planes: int = _range(1, 4, integer=True, default=1,
-                               description="Planes of stays sharing the deck load (the table lists one plane)")
-    strand_area: float = _range(1e-5, 1e-2, unit="m2", description="Steel area of one strand")
-    strand_breaking_load: float = _range(1e3, 1e7, unit="N", description="Breaking load of one strand")
-    strand_mass: float = _range(0.1, 100.0, unit="kg/m", description="Mass per length of one strand")
-    utilisation: float = _range(0.05, 0.8, description="Dead-load tension over the breaking load of the stay")
-    mass_factor: float = _range(1.0, 3.0, default=1.0,
-                                description="Stay mass over the strands' mass (sheath, wax, pipe)")
-    diameter_per_sqrt_strand: float = _range(1e-3, 1.0, unit="m",
-                                             description="Outer diameter of the stay pipe per sqrt(strands)")
-    source: str = Field(min_length=1, description="Where the inputs come from (and which are illustrative)")
-
-    @model_validator(mode="after")
-    def _fits(self):
-        if self.pylon_anchor_top < self.pylon_anchor_bottom:
-            raise ValueError(f"bridge.geometry: pylon_anchor_top = {_g(self.pylon_anchor_top)} must not lie below "
-                             f"pylon_anchor_bottom = {_g(self.pylon_anchor_bottom)}")
-        n = self.stays_per_side
-        for side, span, s in (("main", 0.5 * self.main_span if self.pylons > 1 else self.main_span,
-                               self.main_spacing), ("side", self.side_span, self.side_spacing)):
-            reach = self.first_anchor + (n - 1) * s
-            if reach > span:
-                raise ValueError(f"bridge.geometry: {n} stays from {_g(self.first_anchor)} m at "
-                                 f"{_g(s)} m spacing reach {_g(reach)} m, beyond the {side} span's "
-                                 f"{_g(span)} m{' (half the main span)' if side == 'main' and self.pylons > 1 else ''}")
-        return self
-
-
-class BridgeSection(_Model):
+class BridgeSection(Model):
     """``bridge:``: the stays, from a cable table (a CSV file) or a generator."""
 
     cables: str | None = Field(None, min_length=1, description="Cable table CSV, relative to the study file")
@@ -201,7 +157,7 @@ class BridgeSection(_Model):
         return self
 
 
-class CableDefaults(_Model):
+class CableDefaults(Model):
     """``cable:`` of a bridge file: what every stay takes where its row is silent."""
 
     structural_damping_ratio: float = CableParams.model_fields["structural_damping_ratio"]
@@ -209,17 +165,6 @@ class CableDefaults(_Model):
     axial_stiffness: float | None = CableParams.model_fields["axial_stiffness"]
     end_conditions: Literal["pinned", "clamped"] = CableParams.model_fields["end_conditions"]
     gravity: float = CableParams.model_fields["gravity"]
-
-
-@dataclass(frozen=True)
-class Stay:
-    """One row of the cable table: its id, its cable section and its own damper (if any)."""
-
-    id: str
-    line: int
-    cable: dict
-    damper_position: float | None = None
-    damper_coefficient: float | None = None
 
 
 @dataclass(frozen=True)
@@ -268,13 +213,13 @@ class Bridge:
         """The bridge's inputs as YAML (recorded in the output file)."""
         import yaml
 
-        from ..params import _Dumper
+        from gallopkit.parameters.yaml12 import Dumper
 
         data = {"name": self.name, "description": self.description,
                 "bridge": {"cables_source": self.cables_source, "geometry": self.geometry},
                 "design": self.design.model_dump(mode="json"), **{k: v for k, v in self.study.items()
                                                                    if k not in ("name", "description")}}
-        return yaml.dump(data, Dumper=_Dumper, sort_keys=False)
+        return yaml.dump(data, Dumper=Dumper, sort_keys=False)
 
 
 def moved_dampers(template: list[dict], position: float, coefficient: float) -> list[dict]:
@@ -296,10 +241,10 @@ def _cell_number(name: str, cell: str, where: str) -> float:
     try:
         v = float(cell)
     except ValueError:
-        raise ParameterError(f"{where}, column {name} = {_short(cell, 30)}: must be a number"
+        raise ParameterError(f"{where}, column {name} = {short(cell, 30)}: must be a number"
                              + (f" [{CABLE_COLUMNS[name]}]" if CABLE_COLUMNS[name] else "")) from None
     if not math.isfinite(v):
-        raise ParameterError(f"{where}, column {name} = {_short(cell, 30)}: must be finite")
+        raise ParameterError(f"{where}, column {name} = {short(cell, 30)}: must be finite")
     return v
 
 
@@ -331,10 +276,10 @@ def read_cable_table(text: str, name: str) -> tuple[list[Stay], str]:
                 col, _, unit = c.partition("[")
                 col, unit = col.strip(), unit.rstrip("]").strip()
                 if col not in CABLE_COLUMNS:
-                    raise ParameterError(f"{where}: column {_short(col, 30)} is not one of "
+                    raise ParameterError(f"{where}: column {short(col, 30)} is not one of "
                                          f"{', '.join(CABLE_COLUMNS)}")
                 if unit and unit != (CABLE_COLUMNS[col] or ""):
-                    raise ParameterError(f"{where}: column {col} in [{_clip(unit, 20)}]: its unit is "
+                    raise ParameterError(f"{where}: column {col} in [{clip(unit, 20)}]: its unit is "
                                          f"[{CABLE_COLUMNS[col]}]" if CABLE_COLUMNS[col] else
                                          f"{where}: column {col} has no unit")
                 header.append(col)
@@ -350,7 +295,7 @@ def read_cable_table(text: str, name: str) -> tuple[list[Stay], str]:
         vals = dict(zip(header, cells))
         sid = vals["id"]
         if not sid or len(sid) > 40 or not sid.isprintable():
-            raise ParameterError(f"{where}, column id = {_short(sid, 40)}: a stay needs a printable id "
+            raise ParameterError(f"{where}, column id = {short(sid, 40)}: a stay needs a printable id "
                                  "of 1 to 40 characters")
         if sid in seen:
             raise ParameterError(f"{where}, column id = {sid!r}: the id is used on line {seen[sid]} too")
@@ -396,15 +341,15 @@ def _check_row(stay: Stay, defaults: dict, name: str) -> Stay:
     try:
         CableParams.model_validate(cable)
     except ValidationError as exc:
-        text = _format_error(exc, CableParams)
+        text = format_error(exc, CableParams)
         raise ParameterError(f"cable table {name}, line {stay.line} (stay {stay.id}), column {text}") from None
     if stay.damper_position is not None:
         where = f"cable table {name}, line {stay.line} (stay {stay.id})"
         if not 0.0 < stay.damper_position < 1.0:
-            raise ParameterError(f"{where}, column damper_position = {_g(stay.damper_position)}: "
+            raise ParameterError(f"{where}, column damper_position = {number(stay.damper_position)}: "
                                  "allowed is 0 < d/L < 1")
         if not 0.0 <= stay.damper_coefficient <= 1e12:
-            raise ParameterError(f"{where}, column damper_coefficient = {_g(stay.damper_coefficient)}: "
+            raise ParameterError(f"{where}, column damper_coefficient = {number(stay.damper_coefficient)}: "
                                  "allowed is 0 <= c <= 1e+12 [N s/m]")
     return Stay(stay.id, stay.line, cable, stay.damper_position, stay.damper_coefficient)
 
@@ -413,24 +358,24 @@ def _model(cls, data, key: str):
     try:
         return cls.model_validate(data)
     except ValidationError as exc:
-        raise ParameterError(_format_error(exc, cls, f"{key}.")) from None
+        raise ParameterError(format_error(exc, cls, f"{key}.")) from None
 
 
 def load_bridge(path: str | Path, overrides=None) -> Bridge:
     """Load and validate a bridge study file (module docstring); `overrides` as
-    :func:`gallopkit.params.load_params` takes them (``design.wind_speed=50``)."""
-    from .geometry import fan_stays
+    :func:`gallopkit.parameters.load.load_params` takes them (``design.wind_speed=50``)."""
+    from gallopkit.scaleout.bridges.geometry import fan_stays
 
     path = Path(path)
-    name = _file_name(path)
+    name = file_name(path)
     data = read_yaml(path, "bridge file")
     if not isinstance(data, dict) or "bridge" not in data:
         raise ParameterError(f"bridge file {name} must hold a mapping with a 'bridge:' section (cables or "
                              f"geometry) and the keys {', '.join(k for k in _SECTION_KEYS if k != 'bridge')}")
-    data = _apply_items(data, _override_items(overrides))
+    data = apply_items(data, override_items(overrides))
     unknown = [k for k in data if k not in _SECTION_KEYS]
     if unknown:
-        raise ParameterError(f"bridge file {name}: unknown key {_short(unknown[0], 30)!r} (allowed keys: "
+        raise ParameterError(f"bridge file {name}: unknown key {short(unknown[0], 30)!r} (allowed keys: "
                              f"{', '.join(_SECTION_KEYS)})")
     for key in ("design", "wind", "aerodynamics", "analysis"):
         if key not in data:
@@ -445,7 +390,7 @@ def load_bridge(path: str | Path, overrides=None) -> Bridge:
     if bsec.cables is not None:
         f = Path(bsec.cables)
         table = f if f.is_absolute() else path.parent / f
-        stays, source = read_cable_table(_read_text(table), _file_name(table))
+        stays, source = read_cable_table(read_text(table), file_name(table))
         geometry = None
     else:
         stays, source = fan_stays(bsec.geometry)
@@ -453,7 +398,7 @@ def load_bridge(path: str | Path, overrides=None) -> Bridge:
     stays = [_check_row(s, defaults, bsec.cables or "from bridge.geometry") for s in stays]
     study = {k: v for k, v in data.items() if k in ("dampers", "wind", "aerodynamics", "analysis")}
     study["name"] = str(data.get("name", path.stem))
-    study = _resolve_table(study, path.parent)
+    study = resolve_table(study, path.parent)
     # validate the shared sections once, on the first stay (the bad key is then named)
     try:
         first = parse_params({**study, "cable": stays[0].cable})
@@ -465,11 +410,10 @@ def load_bridge(path: str | Path, overrides=None) -> Bridge:
         raise ParameterError(f"design.scruton_modes = {design.scruton_modes}: at most analysis.n_modes = "
                              f"{first.analysis.n_modes}")
     if first.analysis.wind_speed.stop < design.wind_speed:
-        raise ParameterError(f"analysis.wind_speed.stop = {_g(first.analysis.wind_speed.stop)} m/s lies below "
-                             f"design.wind_speed = {_g(design.wind_speed)} m/s: the search must reach the design "
+        raise ParameterError(f"analysis.wind_speed.stop = {number(first.analysis.wind_speed.stop)} m/s lies below "
+                             f"design.wind_speed = {number(design.wind_speed)} m/s: the search must reach the design "
                              "speed")
     if any(d.get("coefficient") == "maximise" for d in study["dampers"]):
         raise ParameterError("dampers: coefficient 'maximise' is not for a bridge; give a number or 'optimal'")
     return Bridge(str(first.name), str(data.get("description") or ""), tuple(stays), design, study, source,
                   geometry)
-

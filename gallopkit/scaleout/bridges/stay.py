@@ -14,7 +14,7 @@ coefficient meets the design when
   ``design.wind_speed`` (a stay stable up to the search limit meets it), and
 - Scruton, docs/theory.md (S2): every checked mode (1..``design.scruton_modes`` of each plane a device of
   the damper law acts in) has :math:`S_c = m\zeta/(\rho D^2) \ge` ``design.scruton_min``
-  (PTI DC45.1-18; :func:`gallopkit.criteria.scruton_number`).
+  (PTI DC45.1-18; :func:`gallopkit.galloping.criteria.scruton_number`).
 
 The smallest grid coefficient that meets both brackets the answer with its lower
 neighbour; the first trial is where the smaller relative margin of the two criteria,
@@ -29,28 +29,21 @@ critical speed over the grid, against their limits.
 """
 from __future__ import annotations
 
-import contextlib
 import math
 
 import numpy as np
 
-from ..criteria import scruton_number
-from ..modes import optimal_coefficient
-from ..params import Params
-from .spec import Bridge, moved_dampers
+from gallopkit.cable.modes import carry_roots
+from gallopkit.galloping.criteria import scruton_number
+from gallopkit.cable.modes import optimal_coefficient
+from gallopkit.parameters.schema import Params
+from gallopkit.scaleout.bridges.spec import Bridge, moved_dampers
 
 __all__ = ["solve_stay", "STAY_VARIABLES", "stay_shapes", "failed_stay", "damped_planes", "checked_mask"]
 
 #: Longest reason kept for a stay [characters].
 REASON_LENGTH = 240
 
-
-def _carry():
-    """The exact roots carried between the points of one stay (gallopkit.modes.carry_roots),
-    where this version of gallopkit has it."""
-    from .. import modes
-
-    return modes.carry_roots() if hasattr(modes, "carry_roots") else contextlib.nullcontext()
 
 
 def stay_shapes(bridge: Bridge) -> dict:
@@ -120,8 +113,10 @@ _YAW_FREE_CASES = ("full", "1.i", "1.i.r", "2.i", "2.ii")
 def _critical(p: Params, case: str, basis=None):
     """The CriticalSpeed of `case` (None: unstable at the start of a Reynolds table); with
     `basis`, the modal basis of the stay's structure built once for every yaw (the same
-    numbers as building it again: :func:`gallopkit.system.assemble` reads nothing else)."""
-    from ..system import UnstableAtStart, assemble, critical_wind_speed
+    numbers as building it again: :func:`gallopkit.galloping.system.assemble` reads nothing else)."""
+    from gallopkit.galloping.results import UnstableAtStart
+    from gallopkit.galloping.system import assemble
+    from gallopkit.galloping.critical import critical_wind_speed
 
     try:
         if basis is None:
@@ -134,7 +129,7 @@ def _critical(p: Params, case: str, basis=None):
 def _bases(p: Params, cases) -> dict:
     """The modal basis of each yaw-free case of the stay `p` (exact and asymptotic modes; FE
     modes keep their own path, with the mesh's error estimate)."""
-    from ..structure import case_basis
+    from gallopkit.structure.bases import case_basis
 
     if p.analysis.modal_method == "fe":
         return {}
@@ -143,7 +138,7 @@ def _bases(p: Params, cases) -> dict:
 
 def _damping(p: Params, n_modes: int) -> np.ndarray:
     """zeta[plane, n - 1] of the oscillatory modes n = 1..N of each plane (dominant plane)."""
-    from ..structure import cable_frames
+    from gallopkit.structure.bases import cable_frames
 
     z = np.full((2, n_modes), np.nan)
     for f in cable_frames(p):
@@ -235,7 +230,7 @@ class _Stay:
 def solve_stay(bridge: Bridge, i: int) -> dict:
     """Every array of stay `i` (:data:`STAY_VARIABLES`; module docstring). A stay that
     cannot be computed raises; the bridge run records the reason (:func:`failed_stay`)."""
-    with _carry():
+    with carry_roots():  # the exact roots carried between the points of one stay
         return _solve(bridge, i)
 
 

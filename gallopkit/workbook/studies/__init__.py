@@ -19,7 +19,7 @@ paper's Figs. 2-5 and what lies beyond them):
   aerodynamic coefficients, and whether plane coupling helps;
 - :mod:`.exact_vs_asymptotic`: damping and critical speed against damper position and
   coefficient by both modal methods;
-- :mod:`.mode_convergence`: reads :func:`gallopkit.fe.convergence_study` (the FE reference);
+- :mod:`.mode_convergence`: reads :func:`gallopkit.fe.convergence.convergence_study` (the FE reference);
 - :mod:`.damper_design_map`: critical speed over damper position and coefficient;
 - :mod:`.damper_hardware`: damping and critical speed with real damper hardware (spring,
   bracket, mass, a second damper, an inclined one) against the ideal dashpot;
@@ -31,7 +31,7 @@ paper's Figs. 2-5 and what lies beyond them):
   critical speed against the yaw and the inherent damping, where the instability sits in Re,
   and the design criteria (Scruton/PTI, Den Hartog (32), EN 1991-1-4 Annex E, the unverified
   Irwin-type line) against gallopkit for the dry and the iced cable;
-- :mod:`.bridge`: a whole cable-stayed bridge (:mod:`gallopkit.bridges`, docs/theory.md (G1)-(G4),
+- :mod:`.bridge`: a whole cable-stayed bridge (:mod:`gallopkit.scaleout.bridges`, docs/theory.md (G1)-(G4),
   (S1)-(S3)): the critical speed of every stay over the yaw, the stays that fail the Scruton
   limit, the damper sizing table and the criterion that governs each stay;
 - :mod:`.common`: what they share (wind speeds of a quick run, search limit, the damper moved,

@@ -11,11 +11,14 @@ from pathlib import Path
 import numpy as np
 import xarray as xr
 
-from ... import aero
-from ...params import ParameterError, Params, load_params
-from ...system import closed_form_case2, critical_wind_speed
-from ..paper import FIG5_CASES
-from .common import speed_value, with_search_limit
+from gallopkit.aerodynamics import aero
+from gallopkit.parameters.messages import ParameterError
+from gallopkit.parameters.schema import Params
+from gallopkit.parameters.load import load_params
+from gallopkit.galloping.closed_form import closed_form_case2
+from gallopkit.galloping.critical import critical_wind_speed
+from gallopkit.workbook.paper import FIG5_CASES
+from gallopkit.workbook.studies.common import speed_value, with_search_limit
 
 __all__ = [
     "coefficient_set_params",

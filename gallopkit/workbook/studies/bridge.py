@@ -1,6 +1,6 @@
 r"""Beyond the paper: a whole cable-stayed bridge, every stay, every yaw, the damper each needs.
 
-The study runs :func:`gallopkit.bridges.run_bridge` on a bridge study file (by default the
+The study runs :func:`gallopkit.scaleout.bridges.run_bridge` on a bridge study file (by default the
 packaged example, ``params/bridges/example_fan.yaml``: a fan bridge of 80 stays, docs/theory.md
 (G1)-(G4)) and reads its dataset: the critical speed of each stay at each yaw with the
 installed dampers, the Scruton numbers of the checked modes against ``design.scruton_min``
@@ -21,9 +21,9 @@ from pathlib import Path
 import numpy as np
 import xarray as xr
 
-from ...bridges import Bridge, load_bridge, run_bridge
-from ...params import ParameterError
-from ..files import EXAMPLE_BRIDGE, PARAMS_DIR
+from gallopkit.scaleout.bridges import Bridge, load_bridge, run_bridge
+from gallopkit.parameters.messages import ParameterError
+from gallopkit.workbook.files import EXAMPLE_BRIDGE, PARAMS_DIR
 
 __all__ = ["QUICK_BRIDGE", "bridge_file", "study_bridge", "bridge_study", "stays_by_length", "checked_modes",
            "checked_min_scruton", "bridge_sizing_table", "bridge_scruton_failures", "bridge_findings", "bridge_numbers"]
@@ -52,7 +52,7 @@ def bridge_file(name=None, base_dir=None) -> Path:
 
 
 def study_bridge(path=None, quick: bool = False, base_dir=None) -> Bridge:
-    """The bridge of the study: :func:`gallopkit.bridges.load_bridge` of :func:`bridge_file`,
+    """The bridge of the study: :func:`gallopkit.scaleout.bridges.load_bridge` of :func:`bridge_file`,
     in a quick run with :data:`QUICK_BRIDGE` (a few stays spread over the lengths, the shortest
     and the longest among them; fewer yaws, coefficients and modes)."""
     path = bridge_file(path, base_dir)
@@ -71,7 +71,7 @@ def study_bridge(path=None, quick: bool = False, base_dir=None) -> Bridge:
 
 
 def bridge_study(bridge=None, quick: bool = False, workers: int | None = None) -> xr.Dataset:
-    """Every stay of `bridge` (module docstring): :func:`gallopkit.bridges.run_bridge`.
+    """Every stay of `bridge` (module docstring): :func:`gallopkit.scaleout.bridges.run_bridge`.
 
     Parameters
     ----------
@@ -86,7 +86,7 @@ def bridge_study(bridge=None, quick: bool = False, workers: int | None = None) -
     Returns
     -------
     xarray.Dataset
-        :func:`gallopkit.bridges.bridge_dataset`: dims cable, yaw, plane, mode, coefficient.
+        :func:`gallopkit.scaleout.bridges.bridge_dataset`: dims cable, yaw, plane, mode, coefficient.
     """
     if not isinstance(bridge, Bridge):
         bridge = study_bridge(bridge, quick)

@@ -7,7 +7,9 @@ import math
 
 import numpy as np
 
-from ...params import ParameterError, Params, with_overrides
+from gallopkit.parameters.messages import ParameterError
+from gallopkit.parameters.schema import Params
+from gallopkit.parameters.overrides import with_overrides
 
 __all__ = [
     "QUICK_WIND_STEP",
@@ -91,10 +93,12 @@ def compare_speeds(a: float, b: float, limit: float, what: str, first: str, seco
 
 
 def reference_of(source):
-    """The ``reference:`` block (:class:`gallopkit.params.ReferenceParams`) of `source`: a
+    """The ``reference:`` block (:class:`gallopkit.parameters.schema.ReferenceParams`) of `source`: a
     :class:`~gallopkit.Params`, an :class:`xarray.Dataset` whose attrs record the parameters, the
     block itself, or None. None when the study gives no reference (another cable)."""
-    from ...params import ReferenceParams, _yaml_load, parse_params
+    from gallopkit.parameters.schema import ReferenceParams
+    from gallopkit.parameters.yaml12 import load_yaml
+    from gallopkit.parameters.validate import parse_params
 
     if source is None or isinstance(source, ReferenceParams):
         return source
@@ -102,5 +106,5 @@ def reference_of(source):
         return source.reference
     attrs = getattr(source, "attrs", None)
     if attrs is not None and "params" in attrs:
-        return parse_params(_yaml_load(attrs["params"])).reference
+        return parse_params(load_yaml(attrs["params"])).reference
     raise TypeError(f"reference_of({type(source).__name__}): needs Params, a dataset recording them, or ReferenceParams")

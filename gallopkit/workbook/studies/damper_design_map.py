@@ -9,10 +9,10 @@ from collections.abc import Sequence
 import numpy as np
 import xarray as xr
 
-from ...modes import damper_coefficient, optimal_coefficient
-from ...params import Params
-from ...system import critical_wind_speed
-from .common import damper_plane, speed_value, with_damper, with_search_limit
+from gallopkit.cable.modes import damper_coefficient, optimal_coefficient
+from gallopkit.parameters.schema import Params
+from gallopkit.galloping.critical import critical_wind_speed
+from gallopkit.workbook.studies.common import damper_plane, speed_value, with_damper, with_search_limit
 
 __all__ = ["design_map", "design_map_table", "design_map_findings"]
 

@@ -14,11 +14,12 @@ from collections.abc import Sequence
 import numpy as np
 import xarray as xr
 
-from ...dampers import devices
-from ...params import Params, with_overrides
-from ...system import critical_wind_speed
-from ...tuning import damping_of_mode, maximise
-from .common import pct, speed_value
+from gallopkit.structure.tuning import devices
+from gallopkit.parameters.schema import Params
+from gallopkit.parameters.overrides import with_overrides
+from gallopkit.galloping.critical import critical_wind_speed
+from gallopkit.structure.tuning import damping_of_mode, maximise
+from gallopkit.workbook.studies.common import pct, speed_value
 
 __all__ = ["SWEEPS", "hardware_sweep", "hardware_values", "hardware_findings", "hardware_table"]
 
@@ -69,7 +70,7 @@ def _variant(params: Params, kind: str, value: float) -> Params:
         base["inertance"] = float(value)
     elif kind == "second_damper":
         if value > 0.0:
-            from ...modes import optimal_coefficient
+            from gallopkit.cable.modes import optimal_coefficient
 
             c2 = optimal_coefficient(T, params.cable.mass_per_length, L, SECOND_POSITION, d0.tuned_mode)
             extra.append({"position": SECOND_POSITION, "plane": base.get("plane", "y"),

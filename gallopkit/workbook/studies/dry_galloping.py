@@ -17,14 +17,14 @@ fit to Panton's data of a smooth cylinder, ``dry_cable_cd.csv``) and computes
 (b) where the instability sits in Reynolds number: at onset the range of Re_N = U_N b/ν over
     the cable, the crisis range where 2C_D + Re dC_D/dRe < 0 on the table's spline and the
     part of the cable inside it (:func:`dry_galloping_reynolds`);
-(c) the design criteria of :mod:`gallopkit.criteria` side by side with gallopkit's complex-mode,
+(c) the design criteria of :mod:`gallopkit.galloping.criteria` side by side with gallopkit's complex-mode,
     coupled, varying-wind critical speed, for the dry cable and the paper's iced cable
     (:func:`dry_galloping_criteria`).
 
 A cable already unstable at the lowest speed searched (``analysis.wind_speed.start``, where
 the table's Reynolds numbers begin) is recorded as such (flag ``unstable_at_start``), never
 as a speed. The Irwin-type dry-galloping line U/(fD) = 40√Sc is **unverified** (its constant
-is recalled, see :func:`gallopkit.criteria.irwin_dry_galloping_onset`).
+is recalled, see :func:`gallopkit.galloping.criteria.irwin_dry_galloping_onset`).
 """
 from __future__ import annotations
 
@@ -34,14 +34,19 @@ from collections.abc import Sequence
 import numpy as np
 import xarray as xr
 
-from ... import __version__, aero, criteria, wind
-from ...params import Params, params_to_yaml, with_overrides
-from ...structure import mode_table
-from ...system import UnstableAtStart, critical_wind_speed
-from ...rose import yaw_grid
-from ...windgeometry import geometry, wind_geometry
-from ..paper import PAPER_CITATION
-from .common import pct
+from gallopkit._version import __version__
+from gallopkit.aerodynamics import aero, wind
+from gallopkit.galloping import criteria
+from gallopkit.parameters.schema import Params
+from gallopkit.parameters.load import params_to_yaml
+from gallopkit.parameters.overrides import with_overrides
+from gallopkit.structure.bases import mode_table
+from gallopkit.galloping.results import UnstableAtStart
+from gallopkit.galloping.critical import critical_wind_speed
+from gallopkit.scaleout.rose import yaw_grid
+from gallopkit.aerodynamics.geometry import geometry, wind_geometry
+from gallopkit.workbook.paper import PAPER_CITATION
+from gallopkit.workbook.studies.common import pct
 
 __all__ = ["ANALYSES", "IRWIN_NOTE", "DAMPING_RATIOS", "dry_galloping_yaws", "dry_galloping_speeds",
            "dry_galloping_damping", "dry_galloping_reynolds", "dry_galloping_criteria", "dry_galloping_table",
@@ -65,7 +70,7 @@ _MODAL = "exact"
 
 def dry_galloping_yaws(quick: bool = False, step: float = 15.0) -> np.ndarray:
     """The yaws β [deg]: 0 to 180 in steps of `step` (a divisor of 180), or in a quick run 0, 45,
-    90, 135, 180 (:func:`gallopkit.rose.yaw_grid`)."""
+    90, 135, 180 (:func:`gallopkit.scaleout.rose.yaw_grid`)."""
     return yaw_grid(quick, step)
 
 
@@ -258,7 +263,7 @@ def dry_galloping_damping(params: Params, damping_ratios: Sequence[float] | None
     limit (bisection to 1e-6; NaN where no damping is needed or 5 % is not enough). With
     `fe_check`, the attrs
     ``fe_critical_wind_speed_zero_damping`` and ``modal_critical_wind_speed_zero_damping``: case
-    full at ζ = 0 with the FE complex modes (:func:`gallopkit.fe.critical_wind_speed_fe`, which
+    full at ζ = 0 with the FE complex modes (:func:`gallopkit.fe.critical.critical_wind_speed_fe`, which
     takes no inherent damping) and with the exact modes."""
     _check_dry(params)
     names = _analyses(analyses)
@@ -271,7 +276,7 @@ def dry_galloping_damping(params: Params, damping_ratios: Sequence[float] | None
                       "stabilising_damping_ratio": ("analysis", stab, {"units": "1", "long_name": (
                           "smallest inherent damping ratio with no onset up to the search limit")})})
     if fe_check and "full" in names:
-        from ...fe import critical_wind_speed_fe
+        from gallopkit.fe.critical import critical_wind_speed_fe
 
         p0 = _variant(params, "full", damping=0.0)
         fe = critical_wind_speed_fe(p0, "full", levels=2 if quick else 3)  # a two-mesh study when quick
@@ -301,7 +306,7 @@ def dry_galloping_reynolds(params: Params, analysis: str = "full") -> xr.Dataset
     r"""Where the instability sits in Reynolds number, at the parameters' yaw (module docstring (b)).
 
     Returns dims (reynolds,): the table's spline ``drag``, ``drag_re_slope`` (Re dC_D/dRe) and
-    ``crisis_parameter`` 2C_D + Re dC_D/dRe (:func:`gallopkit.criteria.drag_crisis_parameter`);
+    ``crisis_parameter`` 2C_D + Re dC_D/dRe (:func:`gallopkit.galloping.criteria.drag_crisis_parameter`);
     dims (z,): ``reynolds_at_onset`` Re_N(z) = U_cr χ_U(z) sin Φ b/ν and ``crisis_parameter_at_onset``
     along the cable; attrs the onset, the crisis range and the part of the cable inside it
     (``inside_from_z_over_L``, ``inside_to_z_over_L``, ``inside_fraction``; NaN when no part is)."""
@@ -372,12 +377,12 @@ def _crit(p: Params, case: str) -> float:
 
 
 def dry_galloping_criteria(dry: Params, iced: Params) -> xr.Dataset:
-    r"""The design criteria of :mod:`gallopkit.criteria` beside gallopkit's critical speed, one row
+    r"""The design criteria of :mod:`gallopkit.galloping.criteria` beside gallopkit's critical speed, one row
     (dim ``check``) per cable, criterion and mode (module docstring (c)).
 
     For each cable (exact modes, the parameters' wind): mode 1 of each plane with and without
     the damper (frequency, damping ratio); the Scruton number m ζ/(ρ D²) against
-    :data:`gallopkit.criteria.PTI_SCRUTON_LIMIT`; Den Hartog's onset and EN 1991-1-4 Annex E's
+    :data:`gallopkit.galloping.criteria.PTI_SCRUTON_LIMIT`; Den Hartog's onset and EN 1991-1-4 Annex E's
     v_CG of the across-wind mode (the iced cable's constant C_D, C_L'; the dry circle's
     a_G = −C_D, at its largest over the table, is < 0: no onset); the Irwin-type dry line
     (:data:`IRWIN_NOTE`) of the dry cable. gallopkit's answer: case full (with the damper or
@@ -592,9 +597,10 @@ def dry_galloping_findings(speeds: xr.Dataset, damping: xr.Dataset, reynolds: xr
 
 
 def _sc(ds: xr.Dataset, zeta: float) -> float:
-    from ...params import _yaml_load, parse_params
+    from gallopkit.parameters.yaml12 import load_yaml
+    from gallopkit.parameters.validate import parse_params
 
-    p = parse_params(_yaml_load(ds.attrs["params"]))
+    p = parse_params(load_yaml(ds.attrs["params"]))
     return criteria.scruton_number(p.cable.mass_per_length, zeta, p.wind.air_density, p.cable.width)
 
 

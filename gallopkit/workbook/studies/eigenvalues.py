@@ -10,8 +10,8 @@ from collections.abc import Mapping
 import numpy as np
 import xarray as xr
 
-from ...system import CASE_NAMES
-from .common import reference_of
+from gallopkit.galloping.system import CASE_NAMES
+from gallopkit.workbook.studies.common import reference_of
 
 __all__ = ["max_growth_rate", "critical_speed_table"]
 
@@ -63,7 +63,7 @@ def critical_speed_table(ds: xr.Dataset, reference: Mapping[str, float] | None =
 
 def _recorded_params(ds: xr.Dataset) -> dict:
     """The parameters recorded in a dataset's attrs (as written by params_to_yaml)."""
-    from ...params import _yaml_load
+    from gallopkit.parameters.yaml12 import load_yaml
 
-    return _yaml_load(ds.attrs["params"])  # YAML 1.2, as it was written
+    return load_yaml(ds.attrs["params"])  # YAML 1.2, as it was written
 

@@ -9,10 +9,10 @@ from collections.abc import Sequence
 import numpy as np
 import xarray as xr
 
-from ...modes import cable_modes, optimal_coefficient
-from ...params import Params
-from ...system import critical_wind_speed
-from .common import damper_plane, pct, speed_value, with_damper, with_search_limit
+from gallopkit.cable.modes import cable_modes, optimal_coefficient
+from gallopkit.parameters.schema import Params
+from gallopkit.galloping.critical import critical_wind_speed
+from gallopkit.workbook.studies.common import damper_plane, pct, speed_value, with_damper, with_search_limit
 
 __all__ = ["exact_vs_asymptotic", "exact_vs_asymptotic_findings"]
 

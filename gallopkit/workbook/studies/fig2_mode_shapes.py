@@ -10,9 +10,10 @@ from collections.abc import Sequence
 import numpy as np
 import xarray as xr
 
-from ...modes import cable_modes, damper_coefficient
-from ...params import Params, params_to_yaml
-from .common import damper_plane, pct
+from gallopkit.cable.modes import cable_modes, damper_coefficient
+from gallopkit.parameters.schema import Params
+from gallopkit.parameters.load import params_to_yaml
+from gallopkit.workbook.studies.common import damper_plane, pct
 
 __all__ = ["mode_shapes", "mode_shapes_table", "mode_shapes_findings"]
 

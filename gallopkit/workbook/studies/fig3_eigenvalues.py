@@ -10,7 +10,7 @@ import math
 import numpy as np
 import xarray as xr
 
-from .common import reference_of
+from gallopkit.workbook.studies.common import reference_of
 
 __all__ = ["system_modes_table", "eigenvalue_findings"]
 

@@ -11,10 +11,11 @@ from collections.abc import Sequence
 import numpy as np
 import xarray as xr
 
-from ...params import Params
-from ...system import CASE_NAMES, closed_form_case2
-from .common import compare_speeds, reference_of
-from .eigenvalues import max_growth_rate
+from gallopkit.parameters.schema import Params
+from gallopkit.galloping.system import CASE_NAMES
+from gallopkit.galloping.closed_form import closed_form_case2
+from gallopkit.workbook.studies.common import compare_speeds, reference_of
+from gallopkit.workbook.studies.eigenvalues import max_growth_rate
 
 __all__ = ["growth_rate_slopes", "damper_and_coupling_findings"]
 
@@ -23,7 +24,7 @@ def growth_rate_slopes(params: Params, ds: xr.Dataset, cases: Sequence[str] = ("
     """Slopes d(max Re lambda)/dU(z_e) of the cases without a damper [s-1 per m s-1]: the
     least-squares line through the origin of the eigenvalue analysis, its largest relative
     deviation from that line, and the closed forms of Eqs. (32)-(39)
-    (:func:`gallopkit.system.closed_form_case2`, largest over the modes)."""
+    (:func:`gallopkit.galloping.closed_form.closed_form_case2`, largest over the modes)."""
     import pandas as pd
 
     mg = max_growth_rate(ds)
@@ -43,7 +44,7 @@ def growth_rate_slopes(params: Params, ds: xr.Dataset, cases: Sequence[str] = ("
 
 def damper_and_coupling_findings(table, slopes, reference=None) -> list[str]:
     """Sentences on Fig. 4: the critical speeds with the damper and the slopes without it, beside
-    the words of `reference` (the ``reference:`` block, :class:`gallopkit.params.ReferenceParams`,
+    the words of `reference` (the ``reference:`` block, :class:`gallopkit.parameters.schema.ReferenceParams`,
     or Params holding it) where it gives them; nothing is said of a reference without one."""
     out = []
     ref = reference_of(reference)

@@ -8,7 +8,7 @@ from __future__ import annotations
 
 import math
 
-from .common import compare_speeds
+from gallopkit.workbook.studies.common import compare_speeds
 
 __all__ = ["complex_modes_findings"]
 

@@ -1,7 +1,7 @@
 """Beyond the paper: convergence of the critical speed in the number of modes a plane, with
 the FE reference and inherent damping.
 
-The data come from :func:`gallopkit.fe.convergence_study`; :func:`convergence_table` and
+The data come from :func:`gallopkit.fe.convergence.convergence_study`; :func:`convergence_table` and
 :func:`convergence_findings` read them.
 """
 from __future__ import annotations
@@ -11,14 +11,15 @@ import math
 import numpy as np
 import xarray as xr
 
-from ...modes import cable_modes
-from ...params import Params, with_overrides
+from gallopkit.cable.modes import cable_modes
+from gallopkit.parameters.schema import Params
+from gallopkit.parameters.overrides import with_overrides
 
 __all__ = ["convergence_table", "convergence_findings"]
 
 
 def convergence_table(ds: xr.Dataset):
-    """A :func:`gallopkit.fe.convergence_study` dataset as one row per (inherent damping ratio,
+    """A :func:`gallopkit.fe.convergence.convergence_study` dataset as one row per (inherent damping ratio,
     modal method, N), with the FE reference of the same N beside it."""
     modal = ds[["critical_wind_speed", "critical_mode", "critical_structural_mode", "critical_plane",
                 "relative_error"]].to_dataframe().reset_index()
@@ -47,7 +48,7 @@ def _mode_note(params: Params, method: str, ratio: float, plane: str, mode: int,
 
 
 def convergence_findings(ds: xr.Dataset, params: Params) -> list[str]:
-    """Sentences on a :func:`gallopkit.fe.convergence_study` dataset: the modal critical speed
+    """Sentences on a :func:`gallopkit.fe.convergence.convergence_study` dataset: the modal critical speed
     against N for each method and inherent damping ratio (runs of N with the same result
     grouped, with the structural mode that goes unstable), the agreement with the FE
     reference, and what the inherent damping changes."""

@@ -19,7 +19,7 @@ their sources (:func:`cable_properties`):
   EI_max = E A^2/(4 pi) = E pi D^4/64, a solid steel circle of the same area: the two bounds of
   a bundle of wires (``cardou_jolicoeur1997``), derived here;
 - Irvine's lambda^2 (``irvine_caughey1974``) and epsilon = L sqrt(T/EI) follow from the
-  parameters (:attr:`gallopkit.params.CableParams.irvine_parameter`, ``bending_parameter``).
+  parameters (:attr:`gallopkit.parameters.schema.CableParams.irvine_parameter`, ``bending_parameter``).
 
 For a damper near the end of a tensioned beam, the largest mode-1 damping is about the
 taut string's times 1 + 1/(2r) (pinned) or 1 - 1/(2r) (clamped), r = epsilon d/L
@@ -35,12 +35,13 @@ from collections.abc import Sequence
 import numpy as np
 import xarray as xr
 
-from ...dampers import devices
-from ...modes import optimal_coefficient
-from ...params import Params, with_overrides
-from ...system import critical_wind_speed
-from ...tuning import damping_of_mode, maximise
-from .common import damper_plane, pct, speed_value, with_damper
+from gallopkit.structure.tuning import devices
+from gallopkit.cable.modes import optimal_coefficient
+from gallopkit.parameters.schema import Params
+from gallopkit.parameters.overrides import with_overrides
+from gallopkit.galloping.critical import critical_wind_speed
+from gallopkit.structure.tuning import damping_of_mode, maximise
+from gallopkit.workbook.studies.common import damper_plane, pct, speed_value, with_damper
 
 __all__ = ["SHEATH_SHARE", "STRAND", "CASES", "cable_properties", "cable_variants", "real_cable_damping",
            "real_cable_speeds", "real_cable_truncation", "real_cables_findings", "real_cables_table"]

@@ -6,7 +6,7 @@ docs/theory.md ("Wind from any direction on an inclined cable") gives the cable-
 Φ (W1), the normal component U_N = U sin Φ and its direction χ in the section (W2)-(W3); the
 section's force is the quasi-steady law (W4), linearised with the coefficients at the angle
 of attack α = α_s + χ (W5). This study turns the wind of the parameters over β = 0 to 180°
-(:func:`gallopkit.rose.wind_rose` at each yaw) and records the critical speed of case full,
+(:func:`gallopkit.scaleout.rose.wind_rose` at each yaw) and records the critical speed of case full,
 1.i and 1.ii with exact modes, and of 1.i with the paper's asymptotic modes, for one or more
 aerodynamic coefficient sets.
 
@@ -24,9 +24,11 @@ from collections.abc import Mapping, Sequence
 import numpy as np
 import xarray as xr
 
-from ...params import Params, params_to_yaml, with_overrides
-from ...rose import wind_rose, yaw_grid
-from .common import pct
+from gallopkit.parameters.schema import Params
+from gallopkit.parameters.load import params_to_yaml
+from gallopkit.parameters.overrides import with_overrides
+from gallopkit.scaleout.rose import wind_rose, yaw_grid
+from gallopkit.workbook.studies.common import pct
 
 __all__ = ["ANALYSES", "ASSUMPTION", "wind_direction_yaws", "wind_direction_speeds", "wind_direction_table",
            "wind_direction_findings"]
@@ -46,7 +48,7 @@ ASSUMPTION = ("Assumption: the constant coefficients of each set are used at eve
 
 def wind_direction_yaws(quick: bool = False, step: float = 5.0) -> np.ndarray:
     """The yaws β [deg]: 0 to 180 in steps of `step` (a divisor of 180), or in a quick run 0, 45,
-    90, 135, 180 (:func:`gallopkit.rose.yaw_grid`)."""
+    90, 135, 180 (:func:`gallopkit.scaleout.rose.yaw_grid`)."""
     return yaw_grid(quick, step)
 
 

@@ -1,0 +1,399 @@
+"""The critical wind speed of a galloping system: the lowest reference speed U(z_e) at which an
+eigenvalue crosses into the right half-plane, found by :func:`gallopkit.galloping.onset.search`
+and refined to a Hopf point (docs/theory.md, the onset search)."""
+from __future__ import annotations
+
+import dataclasses
+import math
+from dataclasses import dataclass
+import numpy as np
+from gallopkit._blas import single_blas_thread
+from gallopkit.parameters.schema import Params
+from gallopkit.cable.basis import MeshFrame
+from gallopkit.galloping.results import CriticalSpeed, UnstableAtStart
+from gallopkit.galloping.system import GallopingSystem, assemble
+
+__all__ = ["critical_wind_speed"]
+
+
+
+def zero_wind_order(eigenvalue: np.ndarray) -> np.ndarray:
+    """System-mode numbering at zero wind: positive frequencies ascending, then negative ones
+    by |frequency|, then non-oscillatory modes; ties by damping. Returns the permutation."""
+    f = eigenvalue.imag
+    group = np.where(f > 0, 0, np.where(f < 0, 1, 2))
+    return np.lexsort((-eigenvalue.real, np.round(np.abs(f), 12), group))
+
+
+def _eig_with_slopes(system: GallopingSystem, U: float):
+    S = system.matrix(U)
+    lam, V = np.linalg.eig(S)
+    return lam, V, system.slopes(U, lam, V)
+
+
+def zero_wind_match(system: GallopingSystem, lam: np.ndarray, V: np.ndarray) -> np.ndarray:
+    """Permutation p with lam[p][i] the zero-wind eigenvalue of coordinate i (system.Lambda).
+
+    S(0) is diagonal but for the 2x2 blocks of near-defective pairs, whose two eigenvectors
+    both lean on the pair's first coordinate: match by eigenvalue, ties (equal eigenvalues of
+    the two planes) by eigenvector weight.
+    """
+    from scipy.optimize import linear_sum_assignment
+
+    if system.J is None:
+        return np.arange(system.size)
+    scale = np.abs(system.Lambda).max()
+    weight = np.abs(V) / np.linalg.norm(V, axis=0)
+    cost = 1e6 * np.abs(system.Lambda[:, None] - lam[None, :]) / scale + (1.0 - weight)
+    _, cols = linear_sum_assignment(cost)
+    return cols
+
+
+def track(V_prev: np.ndarray, V_new: np.ndarray) -> np.ndarray:
+    """Permutation p so that column p[i] of V_new continues column i of V_prev (eigenvector overlap)."""
+    from scipy.optimize import linear_sum_assignment
+
+    a = V_prev / np.linalg.norm(V_prev, axis=0)
+    b = V_new / np.linalg.norm(V_new, axis=0)
+    overlap = np.abs(a.conj().T @ b)
+    _, cols = linear_sum_assignment(-overlap)
+    return cols
+
+
+@dataclass(frozen=True)
+class HopfPoint:
+    r"""A converged solution of the bordered Hopf system (docs/theory.md (H1)).
+
+    Attributes
+    ----------
+    speed : float
+        U_c [m/s], where the branch's eigenvalue is :math:`i\omega`.
+    frequency : float
+        :math:`\omega` [rad/s].
+    vector : complex ndarray, shape (n,)
+        The eigenvector v, :math:`c^H v = 1`.
+    iterations : int
+        Newton steps taken (one bordered linear solve each).
+    """
+
+    speed: float
+    frequency: float
+    vector: np.ndarray
+    iterations: int
+
+
+#: Newton on the bordered Hopf system stops when |dU| <= HOPF_TOL U (docs/theory.md (H3)).
+HOPF_TOL = 1e-12
+#: ... and gives up after this many steps (the start is within a bracket of the march).
+HOPF_MAX_ITER = 8
+#: (H4): at the Newton onset no eigenvalue may have Re above this fraction of max |lambda|.
+HOPF_GROWTH_TOL = 1e-12
+
+
+def hopf_point(system: GallopingSystem, speed: float, frequency: float, vector: np.ndarray,
+               bounds: tuple[float, float], *, tol: float = HOPF_TOL,
+               max_iter: int = HOPF_MAX_ITER) -> tuple[HopfPoint | None, int]:
+    r"""Newton on the bordered Hopf system :math:`(S(U) - i\omega I)v = 0`, :math:`c^H v = 1`
+    for the real U, :math:`\omega` and the complex v (docs/theory.md (H1)-(H3)); with a
+    damping linear in U, on the same equations multiplied by :math:`I + UB` (the pencil
+    form (H2'), which needs no solve for S).
+
+    Parameters
+    ----------
+    system : GallopingSystem
+    speed, frequency : float
+        Start U [m/s] and :math:`\omega` [rad/s].
+    vector : complex ndarray, shape (n,)
+        Start eigenvector; it also fixes the border :math:`c = v_0/(v_0^H v_0)`.
+    bounds : (float, float)
+        Every iterate must stay in [lo, hi] (the march's bracket, (H3)).
+
+    Returns
+    -------
+    (HopfPoint or None, int)
+        The converged point (None when an iterate leaves `bounds`, a step is not finite or
+        `max_iter` steps do not converge) and the number of bordered solves made.
+    """
+    lo, hi = bounds
+    n = system.size
+    v = np.asarray(vector, complex).copy()
+    c = v / np.vdot(v, v)  # c^H v0 = 1
+    U, om = float(speed), float(frequency)
+    K = np.zeros((2 * n + 2, 2 * n + 2))
+    eye = np.eye(n)
+    pencil = system.linear  # (H2'): (J + U A - i w (I + U B)) v = 0, no solve for S
+    if pencil:
+        J0 = system.J if system.J is not None else np.diag(system.Lambda).astype(complex)
+        A = system.A
+        B = system.B if system.B is not None else np.zeros((n, n), complex)
+    for it in range(1, max_iter + 1):
+        if pencil:
+            Mx = eye + U * B
+            M = J0 + U * A - 1j * om * Mx
+            g = (A - 1j * om * B) @ v  # dF/dU
+            h = -1j * (Mx @ v)  # dF/dw
+        else:
+            S, dS = system.derivative(U)
+            M = S - 1j * om * eye
+            g = dS @ v
+            h = -1j * v
+        r = M @ v
+        r2 = np.vdot(c, v) - 1.0
+        # (H2): the real form of [[M, dF/dU, dF/dw], [c^H, 0, 0]]
+        K[:n, :n], K[:n, n:2 * n] = M.real, -M.imag
+        K[n:2 * n, :n], K[n:2 * n, n:2 * n] = M.imag, M.real
+        K[:n, 2 * n], K[n:2 * n, 2 * n] = g.real, g.imag
+        K[:n, 2 * n + 1], K[n:2 * n, 2 * n + 1] = h.real, h.imag
+        ch = c.conj()
+        K[2 * n, :n], K[2 * n, n:2 * n] = ch.real, -ch.imag
+        K[2 * n + 1, :n], K[2 * n + 1, n:2 * n] = ch.imag, ch.real
+        K[2 * n:, 2 * n:] = 0.0
+        rhs = -np.concatenate([r.real, r.imag, [r2.real, r2.imag]])
+        try:
+            d = np.linalg.solve(K, rhs)
+        except np.linalg.LinAlgError:
+            return None, it
+        if not np.isfinite(d).all():
+            return None, it
+        v = v + d[:n] + 1j * d[n:2 * n]
+        U += d[2 * n]
+        om += d[2 * n + 1]
+        if not lo <= U <= hi:  # (H3): the iterate left the bracket
+            return None, it
+        if abs(d[2 * n]) <= tol * U:
+            return HopfPoint(U, om, v, it), it
+    return None, max_iter
+
+
+@single_blas_thread
+def critical_wind_speed(params: Params, case: str, *, n_modes: int | None = None, method: str | None = None,
+                        system: GallopingSystem | None = None, rtol: float = 1e-9,
+                        estimate: bool | None = None, search: str = "hopf") -> CriticalSpeed:
+    """Critical reference wind speed U_cr(z_e) of `case` (:func:`_critical`), and with FE
+    modes the mesh's error estimate.
+
+    `search` 'hopf' (default) refines the march's first bracket by Newton on the bordered
+    Hopf system (docs/theory.md (H1)-(H5)), with Brent's method as its fallback; 'march'
+    is the march and Brent's method alone (the reference the first is tested against).
+
+    With ``modal_method: fe`` (or `method` 'fe') the answer is that of the FE modes' mesh
+    (``analysis.elements``), and `estimate` (default: True unless a `system` is given)
+    repeats the search on the mesh with every element halved:
+    ``error_estimate`` = :math:`|U_{h/2} - U_h|` (docs/theory.md (F5)).
+    """
+    if search not in ("hopf", "march"):
+        raise ValueError(f"search = {search!r}: allowed are 'hopf' and 'march'")
+    sysm = system if system is not None else assemble(params, case, n_modes, method)
+    res = _critical(params, case, sysm, rtol, search)
+    fe_frames = [f for f in sysm.coords.frames if isinstance(f, MeshFrame)]  # FE modes
+    if not fe_frames:
+        return res
+    elements = max(f.elements for f in fe_frames)
+    if estimate is None:
+        estimate = system is None
+    if not estimate:
+        return dataclasses.replace(res, elements=elements)
+    fine = _critical(params, case, assemble(params, case, n_modes, method, split=2), rtol, search)
+    if res.speed is None and fine.speed is None:
+        err = None
+    elif res.speed is None or fine.speed is None:
+        err = math.inf
+    else:
+        err = abs(fine.speed - res.speed)
+    return dataclasses.replace(res, elements=elements, error_estimate=err)
+
+
+def _critical(params: Params, case: str, sysm: GallopingSystem, rtol: float, search_kind: str = "hopf"
+              ) -> CriticalSpeed:
+    """Critical reference wind speed U_cr(z_e) of `case` (the smallest U > 0 with max Re(eig S) = 0).
+
+    The search of :func:`gallopkit.galloping.onset.search`, with this solver's slopes: from U = 0 it
+    steps to the nearest predicted zero crossing of any branch (first-order eigenvalue
+    sensitivities, branches followed by eigenvector overlap), never by more than a quarter
+    of the search range, halving a step while the cubic Hermite interpolant of a branch
+    peaks above zero within it, until max Re changes sign; then Brent's method refines to
+    `rtol`. It searches up to ``analysis.wind_speed.stop``. An undamped mode at zero wind
+    whose growth rate rises with wind gives 0.
+
+    With `search_kind` 'hopf' the bracket is refined instead by Newton on the bordered Hopf
+    system (:func:`hopf_point`, docs/theory.md (H1)-(H3)) and the eigenvalue solve at the
+    onset, made for the labels anyway, confirms it (H4); a point that fails is handed to
+    Brent's method. With a damping linear in U and no near-defective pair, the solve at
+    U = 0 is skipped: S(0) = Lambda, eigenvectors the identity, slopes the diagonal of
+    dS/dU (H4). ``evaluations`` counts full eigenvalue solves, ``newton_solves`` the
+    bordered linear solves.
+    """
+    from gallopkit.galloping.onset import Sample, hermite_crossing, hermite_hump, search
+
+    stop = float(params.analysis.wind_speed.stop)
+    thresh = params.analysis.reduced_velocity_threshold
+    b = params.cable.width
+    order0 = zero_wind_order(sysm.Lambda)
+    number_of = np.empty(sysm.size, int)
+    number_of[order0] = np.arange(1, sysm.size + 1)  # coordinate index -> system mode number at U=0
+    evals = 0
+    newton = 0
+    hopf = search_kind == "hopf"
+
+    def describe(U, lam, V, i, label):
+        part = sysm.participation(V[:, [i]])[:, 0]
+        k = int(np.argmax(part))
+        share_x = float(part[sysm.coords.plane == "x"].sum())
+        plane = "x" if share_x >= 0.5 else "y"
+        f = float(abs(lam[i].imag) / (2 * math.pi))
+        rv = float(U / (f * b)) if (U is not None and f > 0) else None
+        doubtful = rv is not None and rv < thresh
+        n_k = int(sysm.coords.n[k])
+        top = int(sysm.coords.n[sysm.coords.plane == sysm.coords.plane[k]].max())
+        # a top-of-band mode couples to the modes left out (no coupling between pairs in 2.ii, 2.iii)
+        truncated = case not in ("2.ii", "2.iii") and n_k > top - 2 and top > 2
+        return CriticalSpeed(case, U, int(label), n_k, plane, f, rv, stop,
+                             bool(doubtful or (U == 0.0)), evals, bool(truncated), newton_solves=newton)
+
+    # U = 0: S = Lambda is diagonal. Undamped coordinates (Re lambda = 0) gallop at once if
+    # the wind drives them; their slopes are the eigenvalues of A on the degenerate group.
+    lam0 = sysm.Lambda
+    undamped = np.abs(lam0.real) <= 1e-12 * np.abs(lam0)
+    u0 = sysm.search_from
+    if not sysm.linear:  # a Reynolds-dependent table: the search starts where the table starts
+        g0 = float(np.linalg.eigvals(sysm.matrix(u0)).real.max())
+        evals += 1
+        if g0 > 0.0:
+            raise UnstableAtStart(u0, f"case {case}: ")
+        undamped = np.zeros_like(undamped)
+    if undamped.any():
+        idx = np.flatnonzero(undamped)
+        A0 = sysm.first_order
+        best = None
+        for i in idx:
+            grp = idx[np.abs(lam0[idx] - lam0[i]) <= 1e-9 * np.abs(lam0[i])]
+            if grp[0] != i:
+                continue
+            if grp.size == 1:  # an isolated undamped coordinate: its slope is the diagonal of dS/dU
+                mu, W = A0[grp, grp], np.ones((1, 1))
+            else:
+                mu, W = np.linalg.eig(A0[np.ix_(grp, grp)])
+            j = int(np.argmax(mu.real))
+            if mu[j].real > 1e-14 * np.abs(mu).max() and (best is None or mu[j].real > best[0]):
+                best = (mu[j].real, grp[int(np.argmax(np.abs(W[:, j])))])
+        if best is not None:
+            i = best[1]
+            V = np.eye(sysm.size)
+            return describe(0.0, lam0, V, i, number_of[i])
+
+    def evaluate(U):
+        nonlocal evals
+        if hopf and U == 0.0 and sysm.linear and sysm.J is None:
+            # (H4): S(0) = Lambda, no solve; slopes are the diagonal of dS/dU at 0
+            n = sysm.size
+            return Sample(U, lam0.real.copy(), np.diagonal(sysm.first_order).real.copy(), ~undamped,
+                          (lam0.copy(), np.eye(n, dtype=complex)))
+        evals += 1
+        lam, V, sl = _eig_with_slopes(sysm, U)
+        mask = None
+        if U == 0.0:  # coordinate order; undamped-at-zero branches fall at first: predict only from damped ones
+            p0 = zero_wind_match(sysm, lam, V)
+            lam, V, sl = lam[p0], V[:, p0], sl[p0]
+            mask = ~undamped
+        return Sample(U, lam.real, sl.real, mask, (lam, V))
+
+    def match(a, b):
+        return np.arange(a.growth.size), track(a.state[1], b.state[1])
+
+    def fmax(u):
+        nonlocal evals
+        evals += 1
+        return float(np.linalg.eigvals(sysm.matrix(u)).real.max())
+
+    confirmed = {}
+
+    max_step = stop / 4.0
+
+    def refine(lower, upper):
+        """(H1)-(H5): Newton from the branch that crosses first, confirmed by the eigenvalue
+        solve at the onset. With `upper` the bracket of the march, from that branch at its
+        upper end; with `upper` None, ahead of the stable sample `lower` (H5), from the
+        branch whose tangent predicts the nearest crossing within one march step. None
+        hands the bracket to Brent's method, or the step to the march."""
+        nonlocal evals, newton
+        lo = lower.speed
+        if upper is None:
+            slope, growth = lower.slope, lower.growth
+            cand = np.flatnonzero((slope > 0) & (True if lower.predictable is None else lower.predictable))
+            if cand.size == 0:
+                return None
+            ahead = -growth[cand] / slope[cand]
+            hi = min(lo + max_step, stop)
+            fits = ahead <= hi - lo
+            if not fits.any():
+                return None
+            cand, ahead = cand[fits], ahead[fits]
+            lam_f, V_f = lower.state
+            key = np.lexsort((lam_f.imag[cand] < 0, np.round(ahead / hi, 12)))
+            j, U0, source = cand[key[0]], lo + float(ahead[key[0]]), lower
+        else:
+            hi = upper.speed
+            lam_f, V_f = upper.state
+            j_l = track(V_f, lower.state[1])  # entry j of `upper` continues entry j_l[j] of `lower`
+            rising = np.flatnonzero(upper.growth > 0.0)
+            # the branch whose Hermite interpolant crosses first (H3); of a conjugate pair, Im >= 0
+            cross = hermite_crossing(lo, lower.growth[j_l[rising]], lower.slope[j_l[rising]], hi,
+                                     upper.growth[rising], upper.slope[rising])
+            ok = np.isfinite(cross)
+            if not ok.any():
+                return None
+            rising, cross = rising[ok], cross[ok]
+            key = np.lexsort((lam_f.imag[rising] < 0, np.round(cross / hi, 12)))
+            j, U0, source = rising[key[0]], float(cross[key[0]]), upper
+        point, k = hopf_point(sysm, U0, float(lam_f[j].imag), V_f[:, j], (lo, hi))
+        newton += k
+        if point is None:
+            return None
+        Uc = point.speed
+        lam_c, V_c = np.linalg.eig(sysm.matrix(Uc))
+        evals += 1
+        confirmed["eig"] = (Uc, lam_c, V_c, source)  # the labels' solve, whatever the verdict
+        scale = float(np.abs(lam_c).max())
+        tol = HOPF_GROWTH_TOL * scale
+        i_c = int(np.argmin(np.abs(lam_c - 1j * point.frequency)))
+        if abs(lam_c[i_c] - 1j * point.frequency) > 1e-8 * scale or lam_c.real.max() > tol:
+            return None
+        if track(V_f, V_c)[j] != i_c:  # Newton followed another branch than the one that crossed
+            return None
+        # (H4) no branch rises above zero between lo and Uc (Hermite, as the march), and the
+        # one at zero crosses upward there
+        sl_c = sysm.slopes(Uc, lam_c, V_c).real
+        if not sl_c[i_c] > 0.0:
+            return None
+        p_l = track(lower.state[1], V_c)
+        end = np.minimum(lam_c.real[p_l], 0.0)
+        if hermite_hump(lo, lower.growth, lower.slope, Uc, end, sl_c[p_l]):
+            return None
+        return Uc
+
+    res = search(evaluate, match, stop, rtol=rtol, min_step=1e-6 * stop, max_step=max_step,
+                 hump_floor=1e-3 * stop, growth=fmax, starts=(u0,), own_refine=refine if hopf else None)
+    if res.speed is None:
+        return CriticalSpeed(case, None, None, None, None, None, None, stop, False, evals, newton_solves=newton)
+    Uc = res.speed
+    if confirmed.get("eig", (None,))[0] == Uc:
+        _, lam_c, V_c, _ = confirmed["eig"]
+    else:
+        lam_c, V_c = np.linalg.eig(sysm.matrix(Uc))
+        evals += 1
+    perm = track(res.upper.state[1], V_c)  # lam_c[perm[j]] continues entry j of the bracket's upper end
+    branch = np.empty(sysm.size, int)
+    branch[perm] = res.upper.branch
+    i = _least_stable(lam_c)
+    return describe(float(Uc), lam_c, V_c, i, number_of[branch[i]])
+
+
+def _least_stable(lam: np.ndarray) -> int:
+    """Index of the eigenvalue of largest real part; in a tie (a conjugate pair), the one of
+    positive frequency."""
+    re = lam.real
+    top = re.max()
+    tied = np.flatnonzero(re >= top - 1e-9 * max(abs(top), np.abs(lam).max() * 1e-6))
+    pos = tied[lam[tied].imag > 0]
+    cand = pos if pos.size else tied
+    return int(cand[np.argmax(re[cand])])
