@@ -1,23 +1,11 @@
 """The adapter from study parameters to modal bases (the structural side of the seam).
 
 :func:`cable_frames` turns validated :class:`~gallopkit.parameters.schema.Params` into the frames of
-:mod:`gallopkit.cable.basis` (the taut string with its devices, by the chosen modal method);
+:mod:`gallopkit.cable.basis` (the taut string with its devices resolved, by the chosen modal method);
 :func:`case_basis` selects the retained coordinates of a galloping case from them. The
 galloping system only sees the resulting :class:`~gallopkit.cable.basis.ModalBasis`.
 
-Which model answers (docs/theory.md, dampers as point impedances):
-
-- no device in a frame: the taut-string sines;
-- ``modal_method: asymptotic``: Eq. (13) for a dashpot, Eq. (D7) for any other law, one
-  device per frame; several devices in one direction, or devices in several non-principal
-  directions, are refused (the asymptotic rule is for one device);
-- ``modal_method: exact``: one dashpot in a frame keeps the dedicated solver of
-  :mod:`gallopkit.cable.modes` (the paper's device); anything else is solved by
-  :mod:`gallopkit.cable.devicemodes` (transfer matrices, homotopy, argument-principle audit).
-
-Devices all acting in one direction (an inclined damper, or two in one plane) decouple the
-cable into that direction and its normal (an undamped string); devices in principal planes
-into x and y; otherwise the planes couple and one frame carries both.
+Which model answers for which devices: :mod:`gallopkit.structure.frames`.
 """
 from __future__ import annotations
 
