@@ -8,6 +8,8 @@ Top-level API: :func:`load_params`, :func:`cable_modes`, :func:`eigenvalues`,
 :func:`critical_wind_speed`, :func:`save`, :func:`open`; real dampers: :class:`Device`,
 :func:`devices`, :func:`cable_frames`, :func:`mode_table`, :func:`maximise`.
 """
+from ._version import __version__
+
 from gallopkit.parameters.schema import CASES, Params
 from gallopkit.parameters.messages import ParameterError
 from gallopkit.parameters.load import load_params
@@ -25,8 +27,6 @@ from gallopkit.structure.tuning import TuningResult, maximise
 from gallopkit.galloping.spectrum import eigenvalues
 from gallopkit.files.netcdf import save, open_dataset
 from gallopkit.files.netcdf import open_dataset as open  # noqa: A001 - gallopkit.open(path), as the API promises
-
-from ._version import __version__
 
 __all__ = [
     "CASES", "ParameterError", "Params", "load_params", "parse_params",

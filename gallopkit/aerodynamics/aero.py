@@ -322,6 +322,7 @@ def coupled_2dof(C) -> np.ndarray:
     det = C[..., 0, 0] * C[..., 1, 1] - C[..., 0, 1] * C[..., 1, 0]
     return np.real(tr - np.sqrt((tr * tr - 4.0 * det).astype(complex)))
 
+
 def reynolds_search_start(params: Params, z: np.ndarray) -> float:
     """The lowest reference speed the search of a Reynolds-dependent table starts from:
     ``analysis.wind_speed.start`` (> 0), with the table covering every Reynolds number over

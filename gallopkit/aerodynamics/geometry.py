@@ -85,6 +85,7 @@ def geometry(params: Params) -> WindGeometry:
         return WindGeometry(None, 90.0, 1.0, float(w.angle))
     return wind_geometry(params.cable.inclination, w.yaw)
 
+
 def across_wind_plane(angle_deg: float) -> str:
     """The principal plane nearer to across-wind: 'y' for wind along x, 'x' for wind along y."""
     b = math.radians(angle_deg)

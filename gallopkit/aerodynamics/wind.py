@@ -15,7 +15,8 @@ import math
 
 import numpy as np
 
-from gallopkit.parameters.schema import Params, check_log_profile
+from gallopkit.parameters.checks import check_log_profile
+from gallopkit.parameters.schema import Params
 
 __all__ = ["height", "profile_shape", "check_profile", "height_along", "log_profile", "power_profile"]
 

@@ -69,6 +69,7 @@ class MeshFrame(Protocol):
     def element_quadrature(self, extra_breaks=()) -> tuple[np.ndarray, np.ndarray]:
         """Nodes z [m] and weights [m] on the mesh's elements, split at `extra_breaks` too."""
 
+
 _UNIT = {"x": np.array([1.0, 0.0]), "y": np.array([0.0, 1.0])}
 
 

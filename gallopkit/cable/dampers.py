@@ -21,9 +21,11 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+
 import numpy as np
 
 __all__ = ["Device", "impedance", "impedance_slope", "impedance_difference", "static_stiffness"]
+
 
 def _core(lam, c, k, b, phi, half=None):
     """K0 = c lam + b lam^2 + k (1 + i phi sgn): sgn is that of Im lam, or `half` (+1: the

@@ -36,10 +36,9 @@ import contextlib
 import contextvars
 import math
 from dataclasses import dataclass, field, replace
-
-import numpy as np
 from functools import lru_cache
 
+import numpy as np
 from numpy.polynomial.legendre import leggauss as _leggauss
 
 __all__ = [

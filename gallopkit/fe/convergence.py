@@ -3,6 +3,7 @@ from __future__ import annotations
 
 import numpy as np
 import xarray as xr
+
 from gallopkit._blas import single_blas_thread
 from gallopkit.parameters.schema import Params
 from gallopkit.parameters.load import params_to_yaml
@@ -11,6 +12,7 @@ from gallopkit.galloping.critical import critical_wind_speed
 from gallopkit.fe.critical import critical_wind_speed_fe
 
 __all__ = ["convergence_study"]
+
 
 # ---------------------------------------------------------------------------------------
 # Convergence of the modal analysis against the FE reference

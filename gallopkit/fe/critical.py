@@ -126,8 +126,10 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
+
 import numpy as np
 from scipy.optimize import linear_sum_assignment
+
 from gallopkit.structure import cablefe
 from gallopkit.galloping import onset
 from gallopkit.structure.cablefe import segment_counts
@@ -142,8 +144,6 @@ __all__ = ["FECriticalSpeed", "segment_counts", "default_elements", "critical_wi
 
 #: Order of the eigenvalue (and critical speed) error of quadratic elements, h^4.
 CONVERGENCE_ORDER = 4
-
-
 
 
 # ---------------------------------------------------------------------------------------
@@ -210,7 +210,6 @@ def _sample(U: float, e: Eigen) -> onset.Sample:
 
 def _match_samples(a: onset.Sample, b: onset.Sample):
     return _match(a.state, b.state)
-
 
 
 def _onset(model: FEModel, params: Params, edges: dict[str, float], expected: int, rtol: float,

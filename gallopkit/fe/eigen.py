@@ -4,7 +4,9 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+
 import numpy as np
+
 from gallopkit._blas import single_blas_thread
 from gallopkit.parameters.schema import Params
 from gallopkit.structure.femodel import (FEModel, assemble_model, band, check_n_modes, check_params, is_real, labels,
@@ -156,6 +158,7 @@ def check_speed(wind_speed) -> float:
     if not (math.isfinite(U) and U >= 0.0):
         raise ValueError(f"wind_speed = {wind_speed!r}: allowed is a finite speed >= 0 [m/s]")
     return U
+
 
 def check_case(case: str) -> None:
     if case != "full":

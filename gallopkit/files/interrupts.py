@@ -7,6 +7,7 @@ import sys
 import threading
 from contextlib import contextmanager
 
+
 # --- interrupts --------------------------------------------------------------------------
 class _Interrupts:
     installed = False

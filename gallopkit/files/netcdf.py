@@ -14,8 +14,10 @@ from __future__ import annotations
 import math
 import os
 from pathlib import Path
+
 import numpy as np
 import xarray as xr
+
 from gallopkit import references
 from gallopkit.parameters.messages import ParameterError
 from gallopkit.files.temporaries import remove_stale, temporary_beside

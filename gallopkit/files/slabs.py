@@ -7,9 +7,12 @@ import re
 import shutil
 import sys
 from pathlib import Path
+
 import numpy as np
+
 from gallopkit.files.temporaries import temporary_beside
 from gallopkit.parameters.messages import ParameterError
+
 
 def _difference(there: dict, here: dict) -> str:
     """What differs between the identity of a partial sweep (there) and this one (here)."""

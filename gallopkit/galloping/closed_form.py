@@ -2,12 +2,14 @@
 from __future__ import annotations
 
 import numpy as np
+
 from gallopkit.aerodynamics import aero, wind
 from gallopkit.cable.modes import quadrature
 from gallopkit.parameters.schema import Params
 from gallopkit.aerodynamics.geometry import geometry
 from gallopkit.aerodynamics.geometry import across_wind_plane
 from gallopkit.galloping.system import table_stations
+
 
 def closed_form_case2(params: Params, n_modes: int | None = None) -> dict[str, np.ndarray]:
     r"""Closed-form galloping criteria of Case 2 (no damper), Eqs. (32)-(39), per mode k.

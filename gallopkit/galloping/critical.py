@@ -5,8 +5,10 @@ from __future__ import annotations
 
 import dataclasses
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
+
 import numpy as np
+
 from gallopkit._blas import single_blas_thread
 from gallopkit.parameters.schema import Params
 from gallopkit.cable.basis import MeshFrame
@@ -14,7 +16,6 @@ from gallopkit.galloping.results import CriticalSpeed, UnstableAtStart
 from gallopkit.galloping.system import GallopingSystem, assemble
 
 __all__ = ["critical_wind_speed"]
-
 
 
 def zero_wind_order(eigenvalue: np.ndarray) -> np.ndarray:
@@ -184,7 +185,8 @@ def critical_wind_speed(params: Params, case: str, *, n_modes: int | None = None
     if search not in ("hopf", "march"):
         raise ValueError(f"search = {search!r}: allowed are 'hopf' and 'march'")
     sysm = system if system is not None else assemble(params, case, n_modes, method)
-    res = _critical(params, case, sysm, rtol, search)
+    limits = _SearchLimits.of(params)
+    res = _critical(limits, case, sysm, rtol, search)
     fe_frames = [f for f in sysm.coords.frames if isinstance(f, MeshFrame)]  # FE modes
     if not fe_frames:
         return res
@@ -193,7 +195,7 @@ def critical_wind_speed(params: Params, case: str, *, n_modes: int | None = None
         estimate = system is None
     if not estimate:
         return dataclasses.replace(res, elements=elements)
-    fine = _critical(params, case, assemble(params, case, n_modes, method, split=2), rtol, search)
+    fine = _critical(limits, case, assemble(params, case, n_modes, method, split=2), rtol, search)
     if res.speed is None and fine.speed is None:
         err = None
     elif res.speed is None or fine.speed is None:
@@ -203,7 +205,188 @@ def critical_wind_speed(params: Params, case: str, *, n_modes: int | None = None
     return dataclasses.replace(res, elements=elements, error_estimate=err)
 
 
-def _critical(params: Params, case: str, sysm: GallopingSystem, rtol: float, search_kind: str = "hopf"
+@dataclass(frozen=True)
+class _SearchLimits:
+    """What the search reads of a study: the top of the searched range ``analysis.wind_speed.stop``
+    [m/s], the reduced velocity below which quasi-steady theory is doubtful and the width [m]."""
+
+    stop: float
+    reduced_velocity_threshold: float
+    width: float
+
+    @classmethod
+    def of(cls, params: Params) -> "_SearchLimits":
+        return cls(float(params.analysis.wind_speed.stop), params.analysis.reduced_velocity_threshold,
+                   params.cable.width)
+
+
+@dataclass
+class _Search:
+    """The state of one critical-speed search of `sysm` (:func:`_critical`): what it reads and
+    what it counts (full eigenvalue solves, bordered Newton solves), and the eigenvalue solve
+    at the last onset Newton found, kept for the labels."""
+
+    limits: _SearchLimits
+    case: str
+    sysm: GallopingSystem
+    hopf: bool
+    lam0: np.ndarray = field(init=False)
+    undamped: np.ndarray = field(init=False)
+    number_of: np.ndarray = field(init=False)
+    max_step: float = field(init=False)
+    evals: int = 0
+    newton: int = 0
+    confirmed: dict = field(default_factory=dict)
+
+    def __post_init__(self):
+        sysm = self.sysm
+        order0 = zero_wind_order(sysm.Lambda)
+        self.number_of = np.empty(sysm.size, int)
+        self.number_of[order0] = np.arange(1, sysm.size + 1)  # coordinate index -> system mode number at U=0
+        self.lam0 = sysm.Lambda
+        # undamped coordinates (Re lambda = 0) at U = 0
+        self.undamped = np.abs(self.lam0.real) <= 1e-12 * np.abs(self.lam0)
+        self.max_step = self.limits.stop / 4.0
+
+
+def _describe(st: _Search, U, lam, V, i, label) -> CriticalSpeed:
+    """The result at onset speed U (None: stable in range) from eigenpair i of (lam, V)."""
+    sysm, stop = st.sysm, st.limits.stop
+    part = sysm.participation(V[:, [i]])[:, 0]
+    k = int(np.argmax(part))
+    share_x = float(part[sysm.coords.plane == "x"].sum())
+    plane = "x" if share_x >= 0.5 else "y"
+    f = float(abs(lam[i].imag) / (2 * math.pi))
+    rv = float(U / (f * st.limits.width)) if (U is not None and f > 0) else None
+    doubtful = rv is not None and rv < st.limits.reduced_velocity_threshold
+    n_k = int(sysm.coords.n[k])
+    top = int(sysm.coords.n[sysm.coords.plane == sysm.coords.plane[k]].max())
+    # a top-of-band mode couples to the modes left out (no coupling between pairs in 2.ii, 2.iii)
+    truncated = st.case not in ("2.ii", "2.iii") and n_k > top - 2 and top > 2
+    return CriticalSpeed(st.case, U, int(label), n_k, plane, f, rv, stop,
+                         bool(doubtful or (U == 0.0)), st.evals, bool(truncated), newton_solves=st.newton)
+
+
+def _galloping_at_rest(st: _Search) -> CriticalSpeed | None:
+    """Undamped coordinates at U = 0 gallop at once if the wind drives them: their slopes are
+    the eigenvalues of A on the degenerate group. The result at U = 0, or None."""
+    sysm, lam0, undamped = st.sysm, st.lam0, st.undamped
+    idx = np.flatnonzero(undamped)
+    A0 = sysm.first_order
+    best = None
+    for i in idx:
+        grp = idx[np.abs(lam0[idx] - lam0[i]) <= 1e-9 * np.abs(lam0[i])]
+        if grp[0] != i:
+            continue
+        if grp.size == 1:  # an isolated undamped coordinate: its slope is the diagonal of dS/dU
+            mu, W = A0[grp, grp], np.ones((1, 1))
+        else:
+            mu, W = np.linalg.eig(A0[np.ix_(grp, grp)])
+        j = int(np.argmax(mu.real))
+        if mu[j].real > 1e-14 * np.abs(mu).max() and (best is None or mu[j].real > best[0]):
+            best = (mu[j].real, grp[int(np.argmax(np.abs(W[:, j])))])
+    if best is None:
+        return None
+    i = best[1]
+    return _describe(st, 0.0, lam0, np.eye(sysm.size), i, st.number_of[i])
+
+
+def _evaluate(st: _Search, U):
+    """The search's sample at U: growth rates, their slopes, which branches predict, (lam, V)."""
+    from gallopkit.galloping.onset import Sample
+
+    sysm, lam0, undamped = st.sysm, st.lam0, st.undamped
+    if st.hopf and U == 0.0 and sysm.linear and sysm.J is None:
+        # (H4): S(0) = Lambda, no solve; slopes are the diagonal of dS/dU at 0
+        n = sysm.size
+        return Sample(U, lam0.real.copy(), np.diagonal(sysm.first_order).real.copy(), ~undamped,
+                      (lam0.copy(), np.eye(n, dtype=complex)))
+    st.evals += 1
+    lam, V, sl = _eig_with_slopes(sysm, U)
+    mask = None
+    if U == 0.0:  # coordinate order; undamped-at-zero branches fall at first: predict only from damped ones
+        p0 = zero_wind_match(sysm, lam, V)
+        lam, V, sl = lam[p0], V[:, p0], sl[p0]
+        mask = ~undamped
+    return Sample(U, lam.real, sl.real, mask, (lam, V))
+
+
+def _match(a, b):
+    """Branches of sample `a` matched to those of `b` by eigenvector overlap."""
+    return np.arange(a.growth.size), track(a.state[1], b.state[1])
+
+
+def _largest_growth(st: _Search, u) -> float:
+    st.evals += 1
+    return float(np.linalg.eigvals(st.sysm.matrix(u)).real.max())
+
+
+def _refine(st: _Search, lower, upper):
+    """(H1)-(H5): Newton from the branch that crosses first, confirmed by the eigenvalue
+    solve at the onset. With `upper` the bracket of the march, from that branch at its
+    upper end; with `upper` None, ahead of the stable sample `lower` (H5), from the
+    branch whose tangent predicts the nearest crossing within one march step. None
+    hands the bracket to Brent's method, or the step to the march."""
+    from gallopkit.galloping.onset import hermite_crossing, hermite_hump
+
+    sysm, stop = st.sysm, st.limits.stop
+    lo = lower.speed
+    if upper is None:
+        slope, growth = lower.slope, lower.growth
+        cand = np.flatnonzero((slope > 0) & (True if lower.predictable is None else lower.predictable))
+        if cand.size == 0:
+            return None
+        ahead = -growth[cand] / slope[cand]
+        hi = min(lo + st.max_step, stop)
+        fits = ahead <= hi - lo
+        if not fits.any():
+            return None
+        cand, ahead = cand[fits], ahead[fits]
+        lam_f, V_f = lower.state
+        key = np.lexsort((lam_f.imag[cand] < 0, np.round(ahead / hi, 12)))
+        j, U0, source = cand[key[0]], lo + float(ahead[key[0]]), lower
+    else:
+        hi = upper.speed
+        lam_f, V_f = upper.state
+        j_l = track(V_f, lower.state[1])  # entry j of `upper` continues entry j_l[j] of `lower`
+        rising = np.flatnonzero(upper.growth > 0.0)
+        # the branch whose Hermite interpolant crosses first (H3); of a conjugate pair, Im >= 0
+        cross = hermite_crossing(lo, lower.growth[j_l[rising]], lower.slope[j_l[rising]], hi,
+                                 upper.growth[rising], upper.slope[rising])
+        ok = np.isfinite(cross)
+        if not ok.any():
+            return None
+        rising, cross = rising[ok], cross[ok]
+        key = np.lexsort((lam_f.imag[rising] < 0, np.round(cross / hi, 12)))
+        j, U0, source = rising[key[0]], float(cross[key[0]]), upper
+    point, k = hopf_point(sysm, U0, float(lam_f[j].imag), V_f[:, j], (lo, hi))
+    st.newton += k
+    if point is None:
+        return None
+    Uc = point.speed
+    lam_c, V_c = np.linalg.eig(sysm.matrix(Uc))
+    st.evals += 1
+    st.confirmed["eig"] = (Uc, lam_c, V_c, source)  # the labels' solve, whatever the verdict
+    scale = float(np.abs(lam_c).max())
+    tol = HOPF_GROWTH_TOL * scale
+    i_c = int(np.argmin(np.abs(lam_c - 1j * point.frequency)))
+    if abs(lam_c[i_c] - 1j * point.frequency) > 1e-8 * scale or lam_c.real.max() > tol:
+        return None
+    if track(V_f, V_c)[j] != i_c:  # Newton followed another branch than the one that crossed
+        return None
+    # (H4) no branch rises above zero between lo and Uc (Hermite, as the march), and the
+    # one at zero crosses upward there
+    sl_c = sysm.slopes(Uc, lam_c, V_c).real
+    if not sl_c[i_c] > 0.0:
+        return None
+    p_l = track(lower.state[1], V_c)
+    end = np.minimum(lam_c.real[p_l], 0.0)
+    if hermite_hump(lo, lower.growth, lower.slope, Uc, end, sl_c[p_l]):
+        return None
+    return Uc
+
+
+def _critical(limits: _SearchLimits, case: str, sysm: GallopingSystem, rtol: float, search_kind: str = "hopf"
               ) -> CriticalSpeed:
     """Critical reference wind speed U_cr(z_e) of `case` (the smallest U > 0 with max Re(eig S) = 0).
 
@@ -223,169 +406,38 @@ def _critical(params: Params, case: str, sysm: GallopingSystem, rtol: float, sea
     dS/dU (H4). ``evaluations`` counts full eigenvalue solves, ``newton_solves`` the
     bordered linear solves.
     """
-    from gallopkit.galloping.onset import Sample, hermite_crossing, hermite_hump, search
+    from gallopkit.galloping.onset import search
 
-    stop = float(params.analysis.wind_speed.stop)
-    thresh = params.analysis.reduced_velocity_threshold
-    b = params.cable.width
-    order0 = zero_wind_order(sysm.Lambda)
-    number_of = np.empty(sysm.size, int)
-    number_of[order0] = np.arange(1, sysm.size + 1)  # coordinate index -> system mode number at U=0
-    evals = 0
-    newton = 0
-    hopf = search_kind == "hopf"
-
-    def describe(U, lam, V, i, label):
-        part = sysm.participation(V[:, [i]])[:, 0]
-        k = int(np.argmax(part))
-        share_x = float(part[sysm.coords.plane == "x"].sum())
-        plane = "x" if share_x >= 0.5 else "y"
-        f = float(abs(lam[i].imag) / (2 * math.pi))
-        rv = float(U / (f * b)) if (U is not None and f > 0) else None
-        doubtful = rv is not None and rv < thresh
-        n_k = int(sysm.coords.n[k])
-        top = int(sysm.coords.n[sysm.coords.plane == sysm.coords.plane[k]].max())
-        # a top-of-band mode couples to the modes left out (no coupling between pairs in 2.ii, 2.iii)
-        truncated = case not in ("2.ii", "2.iii") and n_k > top - 2 and top > 2
-        return CriticalSpeed(case, U, int(label), n_k, plane, f, rv, stop,
-                             bool(doubtful or (U == 0.0)), evals, bool(truncated), newton_solves=newton)
-
-    # U = 0: S = Lambda is diagonal. Undamped coordinates (Re lambda = 0) gallop at once if
-    # the wind drives them; their slopes are the eigenvalues of A on the degenerate group.
-    lam0 = sysm.Lambda
-    undamped = np.abs(lam0.real) <= 1e-12 * np.abs(lam0)
+    st = _Search(limits, case, sysm, search_kind == "hopf")
+    stop = limits.stop
     u0 = sysm.search_from
     if not sysm.linear:  # a Reynolds-dependent table: the search starts where the table starts
         g0 = float(np.linalg.eigvals(sysm.matrix(u0)).real.max())
-        evals += 1
+        st.evals += 1
         if g0 > 0.0:
             raise UnstableAtStart(u0, f"case {case}: ")
-        undamped = np.zeros_like(undamped)
-    if undamped.any():
-        idx = np.flatnonzero(undamped)
-        A0 = sysm.first_order
-        best = None
-        for i in idx:
-            grp = idx[np.abs(lam0[idx] - lam0[i]) <= 1e-9 * np.abs(lam0[i])]
-            if grp[0] != i:
-                continue
-            if grp.size == 1:  # an isolated undamped coordinate: its slope is the diagonal of dS/dU
-                mu, W = A0[grp, grp], np.ones((1, 1))
-            else:
-                mu, W = np.linalg.eig(A0[np.ix_(grp, grp)])
-            j = int(np.argmax(mu.real))
-            if mu[j].real > 1e-14 * np.abs(mu).max() and (best is None or mu[j].real > best[0]):
-                best = (mu[j].real, grp[int(np.argmax(np.abs(W[:, j])))])
-        if best is not None:
-            i = best[1]
-            V = np.eye(sysm.size)
-            return describe(0.0, lam0, V, i, number_of[i])
+        st.undamped = np.zeros_like(st.undamped)
+    if st.undamped.any():
+        at_rest = _galloping_at_rest(st)
+        if at_rest is not None:
+            return at_rest
 
-    def evaluate(U):
-        nonlocal evals
-        if hopf and U == 0.0 and sysm.linear and sysm.J is None:
-            # (H4): S(0) = Lambda, no solve; slopes are the diagonal of dS/dU at 0
-            n = sysm.size
-            return Sample(U, lam0.real.copy(), np.diagonal(sysm.first_order).real.copy(), ~undamped,
-                          (lam0.copy(), np.eye(n, dtype=complex)))
-        evals += 1
-        lam, V, sl = _eig_with_slopes(sysm, U)
-        mask = None
-        if U == 0.0:  # coordinate order; undamped-at-zero branches fall at first: predict only from damped ones
-            p0 = zero_wind_match(sysm, lam, V)
-            lam, V, sl = lam[p0], V[:, p0], sl[p0]
-            mask = ~undamped
-        return Sample(U, lam.real, sl.real, mask, (lam, V))
-
-    def match(a, b):
-        return np.arange(a.growth.size), track(a.state[1], b.state[1])
-
-    def fmax(u):
-        nonlocal evals
-        evals += 1
-        return float(np.linalg.eigvals(sysm.matrix(u)).real.max())
-
-    confirmed = {}
-
-    max_step = stop / 4.0
-
-    def refine(lower, upper):
-        """(H1)-(H5): Newton from the branch that crosses first, confirmed by the eigenvalue
-        solve at the onset. With `upper` the bracket of the march, from that branch at its
-        upper end; with `upper` None, ahead of the stable sample `lower` (H5), from the
-        branch whose tangent predicts the nearest crossing within one march step. None
-        hands the bracket to Brent's method, or the step to the march."""
-        nonlocal evals, newton
-        lo = lower.speed
-        if upper is None:
-            slope, growth = lower.slope, lower.growth
-            cand = np.flatnonzero((slope > 0) & (True if lower.predictable is None else lower.predictable))
-            if cand.size == 0:
-                return None
-            ahead = -growth[cand] / slope[cand]
-            hi = min(lo + max_step, stop)
-            fits = ahead <= hi - lo
-            if not fits.any():
-                return None
-            cand, ahead = cand[fits], ahead[fits]
-            lam_f, V_f = lower.state
-            key = np.lexsort((lam_f.imag[cand] < 0, np.round(ahead / hi, 12)))
-            j, U0, source = cand[key[0]], lo + float(ahead[key[0]]), lower
-        else:
-            hi = upper.speed
-            lam_f, V_f = upper.state
-            j_l = track(V_f, lower.state[1])  # entry j of `upper` continues entry j_l[j] of `lower`
-            rising = np.flatnonzero(upper.growth > 0.0)
-            # the branch whose Hermite interpolant crosses first (H3); of a conjugate pair, Im >= 0
-            cross = hermite_crossing(lo, lower.growth[j_l[rising]], lower.slope[j_l[rising]], hi,
-                                     upper.growth[rising], upper.slope[rising])
-            ok = np.isfinite(cross)
-            if not ok.any():
-                return None
-            rising, cross = rising[ok], cross[ok]
-            key = np.lexsort((lam_f.imag[rising] < 0, np.round(cross / hi, 12)))
-            j, U0, source = rising[key[0]], float(cross[key[0]]), upper
-        point, k = hopf_point(sysm, U0, float(lam_f[j].imag), V_f[:, j], (lo, hi))
-        newton += k
-        if point is None:
-            return None
-        Uc = point.speed
-        lam_c, V_c = np.linalg.eig(sysm.matrix(Uc))
-        evals += 1
-        confirmed["eig"] = (Uc, lam_c, V_c, source)  # the labels' solve, whatever the verdict
-        scale = float(np.abs(lam_c).max())
-        tol = HOPF_GROWTH_TOL * scale
-        i_c = int(np.argmin(np.abs(lam_c - 1j * point.frequency)))
-        if abs(lam_c[i_c] - 1j * point.frequency) > 1e-8 * scale or lam_c.real.max() > tol:
-            return None
-        if track(V_f, V_c)[j] != i_c:  # Newton followed another branch than the one that crossed
-            return None
-        # (H4) no branch rises above zero between lo and Uc (Hermite, as the march), and the
-        # one at zero crosses upward there
-        sl_c = sysm.slopes(Uc, lam_c, V_c).real
-        if not sl_c[i_c] > 0.0:
-            return None
-        p_l = track(lower.state[1], V_c)
-        end = np.minimum(lam_c.real[p_l], 0.0)
-        if hermite_hump(lo, lower.growth, lower.slope, Uc, end, sl_c[p_l]):
-            return None
-        return Uc
-
-    res = search(evaluate, match, stop, rtol=rtol, min_step=1e-6 * stop, max_step=max_step,
-                 hump_floor=1e-3 * stop, growth=fmax, starts=(u0,), own_refine=refine if hopf else None)
+    res = search(lambda U: _evaluate(st, U), _match, stop, rtol=rtol, min_step=1e-6 * stop, max_step=st.max_step,
+                 hump_floor=1e-3 * stop, growth=lambda u: _largest_growth(st, u), starts=(u0,),
+                 own_refine=(lambda lower, upper: _refine(st, lower, upper)) if st.hopf else None)
     if res.speed is None:
-        return CriticalSpeed(case, None, None, None, None, None, None, stop, False, evals, newton_solves=newton)
+        return CriticalSpeed(case, None, None, None, None, None, None, stop, False, st.evals, newton_solves=st.newton)
     Uc = res.speed
-    if confirmed.get("eig", (None,))[0] == Uc:
-        _, lam_c, V_c, _ = confirmed["eig"]
+    if st.confirmed.get("eig", (None,))[0] == Uc:
+        _, lam_c, V_c, _ = st.confirmed["eig"]
     else:
         lam_c, V_c = np.linalg.eig(sysm.matrix(Uc))
-        evals += 1
+        st.evals += 1
     perm = track(res.upper.state[1], V_c)  # lam_c[perm[j]] continues entry j of the bracket's upper end
     branch = np.empty(sysm.size, int)
     branch[perm] = res.upper.branch
     i = _least_stable(lam_c)
-    return describe(float(Uc), lam_c, V_c, i, number_of[branch[i]])
+    return _describe(st, float(Uc), lam_c, V_c, i, st.number_of[branch[i]])
 
 
 def _least_stable(lam: np.ndarray) -> int:

@@ -3,9 +3,11 @@ for a cable already unstable where a Reynolds-dependent table lets the search st
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+
 from gallopkit.parameters.messages import ParameterError
 
 __all__ = ["CriticalSpeed", "UnstableAtStart"]
+
 
 class UnstableAtStart(ParameterError):
     """The cable is already unstable at the lowest speed a Reynolds-dependent coefficient table

@@ -6,8 +6,10 @@ The :class:`xarray.Dataset` of :func:`eigenvalues` has dimensions ``wind_speed``
 from __future__ import annotations
 
 import math
+
 import numpy as np
 import xarray as xr
+
 from gallopkit.cable.basis import MeshFrame
 from gallopkit._blas import single_blas_thread
 from gallopkit.parameters.schema import CASES, MAX_WIND_SPEEDS, Params
@@ -18,6 +20,7 @@ from gallopkit.galloping.critical import critical_wind_speed, zero_wind_match, z
 from gallopkit.files.netcdf import PAPER_REFERENCE, version
 
 __all__ = ["eigenvalues"]
+
 
 @single_blas_thread
 def _track_grid(system, U: np.ndarray):

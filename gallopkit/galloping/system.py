@@ -20,7 +20,9 @@ from __future__ import annotations
 
 import copy
 from dataclasses import dataclass, field
+
 import numpy as np
+
 from gallopkit.aerodynamics import aero, wind
 from gallopkit._blas import single_blas_thread
 from gallopkit.cable.basis import ModalBasis

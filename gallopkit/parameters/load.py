@@ -6,7 +6,9 @@ import os
 from collections.abc import Iterable, Mapping
 from pathlib import Path
 from typing import Any
+
 import yaml
+
 from gallopkit.parameters.messages import ParameterError, file_name, short
 from gallopkit.parameters.overrides import apply_items, override_items
 from gallopkit.parameters.schema import Params

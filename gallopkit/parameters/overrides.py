@@ -6,7 +6,9 @@ import copy
 import re
 from collections.abc import Iterable, Mapping
 from typing import Any
+
 import yaml
+
 from gallopkit.parameters.messages import ParameterError, clip, short
 from gallopkit.parameters.schema import Params
 from gallopkit.parameters.validate import parse_params

@@ -3,6 +3,7 @@ from __future__ import annotations
 
 import math
 from pathlib import Path
+
 from gallopkit.parameters.messages import ParameterError, file_name, short
 from gallopkit.parameters.schema import MAX_TABLE_ROWS
 from gallopkit.parameters.text import read_text

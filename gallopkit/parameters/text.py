@@ -2,6 +2,7 @@
 from __future__ import annotations
 
 from pathlib import Path
+
 from gallopkit.parameters.messages import ParameterError, file_name
 
 __all__ = ["MAX_FILE_BYTES"]

@@ -7,15 +7,18 @@ import math
 import re
 from collections.abc import Iterable, Mapping
 from typing import Any
+
 from pydantic import (
     BaseModel,
     ValidationError,
 )
+
 from gallopkit.parameters.messages import ParameterError, clip, short
 from gallopkit.parameters.schema import MAX_SWEEP_POINTS, Params, _allowed_text
 from gallopkit.parameters.yaml12 import MAX_NESTING, _NOT_DECIMAL_HINT, _NOT_DECIMAL_RE, _dotted
 
 __all__ = ["allowed", "check_sweep_points", "parse_params"]
+
 
 # ----------------------------------------------------------------------------------------
 # Validation messages

@@ -8,7 +8,9 @@ import copy
 import math
 import re
 from typing import Any
+
 import yaml
+
 from gallopkit.parameters.messages import ParameterError, clip, short
 
 __all__ = ["MAX_NESTING", "MAX_YAML_VALUES"]

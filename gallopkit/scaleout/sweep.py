@@ -17,8 +17,10 @@ import os
 import sys
 from collections.abc import Mapping, Sequence
 from pathlib import Path
+
 import numpy as np
 import xarray as xr
+
 from gallopkit.files.netcdf import CHECKSUMS_ATTR, CRC_ATTR, FileIntegrityError, seal
 from gallopkit.files.interrupts import interruptible, interrupted, uninterrupted
 from gallopkit.files.temporaries import remove_stale, temporary_beside
@@ -342,6 +344,7 @@ def _report_failures(status, reasons) -> None:
         first = str(np.asarray(reasons)[np.asarray(status) != 0].flat[0])
         print(f"gallopkit: sweep: {failed} of {status.size} point(s) failed (NaN speed, status = 1, the reason "
               f"in failure_reason), e.g. {first}", file=sys.stderr, flush=True)
+
 
 #: The output variables of a sweep: name -> (attrs); dtypes follow _block's outputs.
 _VARIABLES = {

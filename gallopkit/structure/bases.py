@@ -10,15 +10,18 @@ Which model answers for which devices: :mod:`gallopkit.structure.frames`.
 from __future__ import annotations
 
 import numpy as np
+
 from gallopkit.cable.basis import MeshFrame, ModalBasis, PlaneFrame
 from gallopkit.structure.tuning import devices
 from gallopkit.structure.femodes import device_fe_frames
+from gallopkit.parameters.overrides import with_overrides
 from gallopkit.parameters.schema import CASES, Params
 from gallopkit.parameters.messages import ParameterError
 from gallopkit.aerodynamics.geometry import geometry
 from gallopkit.structure.frames import device_frames, modal_settings, principal_layout
 
 __all__ = ["cable_frames", "fe_frames", "case_basis", "mode_table", "RealShapeFrame"]
+
 
 def cable_frames(params: Params, n_modes: int | None = None, method: str | None = None, devs=None,
                  split: int = 1) -> list:
@@ -89,7 +92,7 @@ def case_basis(params: Params, case: str, n_modes: int | None = None, method: st
     method = params.analysis.modal_method if method is None else method
     across = across_wind_plane(geometry(params).flow_angle)
     if case.startswith("2."):
-        frames = cable_frames(params.model_copy(update={"dampers": ()}), n_modes, method, split=split)
+        frames = cable_frames(with_overrides(params, {"dampers": []}), n_modes, method, split=split)
         planes = ("x", "y") if case in ("2.i", "2.ii") else (across,)
         blocks = [(f, f.oscillatory, False) for f in frames if f.planes[0] in planes]
         if method == "fe" and case == "2.ii":

@@ -7,10 +7,12 @@ docs/theory.md (33)-(36), the eigenproblem and the comparison band)."""
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+
 import numpy as np
 import scipy.sparse as sp
 from numpy.polynomial.legendre import leggauss
 from scipy.sparse.linalg import ArpackNoConvergence, LinearOperator, eigs, splu
+
 from gallopkit.aerodynamics import aero, wind
 from gallopkit.structure import cablefe
 from gallopkit.parameters.schema import Params

@@ -16,14 +16,17 @@ into x and y; otherwise the planes couple and one frame carries both."""
 from __future__ import annotations
 
 import numpy as np
+
 from gallopkit.cable.basis import PlaneFrame, VectorFrame
 from gallopkit.cable.devicemodes import device_modes, frames_of
 from gallopkit.cable.modes import Modes, asymptotic_device_wavenumbers, damper_modes, string_modes
-from gallopkit.parameters.schema import Params, check_modal_method
+from gallopkit.parameters.checks import check_modal_method
+from gallopkit.parameters.schema import Params
 from gallopkit.structure.femodes import device_fe_frames
 from gallopkit.parameters.messages import ParameterError
 
 __all__ = ["principal_layout", "modal_settings", "device_frames"]
+
 
 def principal_layout(devs) -> bool:
     """Every device acts in a principal plane (x or y)."""

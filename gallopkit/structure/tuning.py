@@ -22,6 +22,7 @@ import numpy as np
 from gallopkit.cable.dampers import Device
 from gallopkit.cable.modes import RootFindingError, optimal_coefficient
 from gallopkit.parameters.messages import ParameterError
+from gallopkit.parameters.overrides import with_overrides
 from gallopkit.parameters.schema import Params
 
 __all__ = ["TuningResult", "maximise", "damping_of_mode", "devices"]
@@ -121,7 +122,6 @@ def maximise(params: Params, damper: int = 0, mode: int | None = None, method: s
     """
     from scipy.optimize import minimize_scalar
 
-
     if not params.dampers:
         raise ParameterError("dampers is empty: there is no device to tune")
     if not 0 <= damper < len(params.dampers):
@@ -132,8 +132,7 @@ def maximise(params: Params, damper: int = 0, mode: int | None = None, method: s
         raise ParameterError(f"--mode = {mode}: allowed is 1 <= mode <= 1000")
     if _devices is None:
         # the other devices as given; this one starts from a placeholder coefficient
-        pl = params.model_copy(update={"dampers": tuple(
-            d.model_copy(update={"coefficient": 0.0}) if i == damper else d for i, d in enumerate(params.dampers))})
+        pl = with_overrides(params, {f"dampers.{damper}.coefficient": 0.0})
         devs = list(devices(pl, method))
     else:
         devs = list(_devices)
@@ -183,6 +182,7 @@ def maximise(params: Params, damper: int = 0, mode: int | None = None, method: s
         raise RootFindingError(f"dampers.{damper}: the search for the optimum of mode {mode} did not converge")
     c = math.exp(x)
     return TuningResult(c, z, mode, method, c / cab.impedance, damper, evals)
+
 
 def devices(params, method: str | None = None) -> tuple[Device, ...]:
     """The devices of a study, with each coefficient resolved into a number [N s/m].

@@ -25,7 +25,9 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 from typing import Literal
+
 from pydantic import Field, model_validator
+
 from gallopkit.parameters.schema import Model, bounded
 from gallopkit.parameters.messages import (number)
 

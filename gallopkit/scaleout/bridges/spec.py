@@ -33,8 +33,10 @@ import math
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Literal, Union
+
 import numpy as np
 from pydantic import Field, ValidationError, model_validator
+
 from gallopkit.parameters.schema import MAX_WIND_SPEED, CableParams, Params, Model, bounded
 from gallopkit.parameters.messages import (ParameterError, clip, file_name, number,
     short)

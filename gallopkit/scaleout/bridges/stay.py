@@ -45,7 +45,6 @@ __all__ = ["solve_stay", "STAY_VARIABLES", "stay_shapes", "failed_stay", "damped
 REASON_LENGTH = 240
 
 
-
 def stay_shapes(bridge: Bridge) -> dict:
     """The sizes of a stay's arrays: cases, yaws, coefficients, modes (per plane)."""
     return {"case": len(bridge.cases), "yaw": bridge.yaws.size, "coefficient": bridge.design.coefficients.count,
@@ -348,4 +347,3 @@ def _solve(bridge: Bridge, i: int) -> dict:
                                           "<U10")
     out["status"] = np.int8(0)
     return out
-
