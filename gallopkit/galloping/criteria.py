@@ -43,8 +43,6 @@ import math
 
 import numpy as np
 
-from gallopkit.aerodynamics.aero import den_hartog
-
 __all__ = [
     "PTI_SCRUTON_LIMIT",
     "PTI_SCRUTON_LIMIT_TREATED",
@@ -167,11 +165,12 @@ def reynolds_number(speed, diameter, kinematic_viscosity):
 def galloping_factor(drag, lift_slope):
     r"""Den Hartog's factor :math:`a_G = -(C_D + \mathrm dC_L/\mathrm d\alpha)` [-] (slope per
     radian): > 0 is unstable across the wind (docs/theory.md (32), :math:`C_d + C_l' < 0`).
-    The EN-style sign of the criterion value :func:`gallopkit.aerodynamics.aero.den_hartog`."""
+    The EN-style sign: the negative of the criterion value C_d + C_l' of
+    :func:`gallopkit.aerodynamics.aero.den_hartog`."""
     f = "galloping_factor"
     cd = _number(f, "drag", drag, lo=None)
     cl = _number(f, "lift_slope", lift_slope, lo=None, unit="1/rad")
-    return _out(-den_hartog(cd, cl), drag, lift_slope)
+    return _out(-(cd + cl), drag, lift_slope)
 
 
 def _onset(numerator: np.ndarray, a_g: np.ndarray) -> np.ndarray:
