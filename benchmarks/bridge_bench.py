@@ -22,7 +22,8 @@ def bench_bridge(size, clusters, peak_rss):
     """`size` "full": the example (module docstring) end to end on a cluster of its own;
     "quick" and "smoke": a 2-stay, 2-yaw, 2-coefficient bridge on the benchmark's clusters (no
     time is asserted; it checks the code runs), smoke with fewer and cheaper stays."""
-    from gallopkit.bridges import load_bridge, run_bridge
+    from gallopkit.scaleout.bridges.spec import load_bridge
+    from gallopkit.scaleout.bridges.run import run_bridge
 
     small_run = size != "full"
     out = {}

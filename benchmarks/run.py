@@ -44,8 +44,9 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
 import gallopkit  # noqa: E402
-from gallopkit.params import with_overrides  # noqa: E402
-from gallopkit.system import assemble, critical_wind_speed  # noqa: E402
+from gallopkit.parameters.overrides import with_overrides  # noqa: E402
+from gallopkit.galloping.system import assemble  # noqa: E402
+from gallopkit.galloping.critical import critical_wind_speed  # noqa: E402
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from bridge_bench import bench_bridge  # noqa: E402
@@ -104,7 +105,7 @@ def bench_fig5(size):
 
 def bench_modal_vs_fe(size):
     """Time of the exact modal `full` solve and of the coarsest FE mesh within 0.1 % of it."""
-    from gallopkit.fe import critical_wind_speed_fe
+    from gallopkit.fe.critical import critical_wind_speed_fe
 
     p = gallopkit.load_params(PAPER, ["analysis.modal_method=exact"])
     t_modal, r = best(lambda: critical_wind_speed(p, "full"), 3)
@@ -155,8 +156,8 @@ def _sweep_points(N, size):
 def bench_search(size):
     """The bordered Hopf Newton (docs/theory.md (H1)-(H5)) against the march and Brent's
     method on the same points (systems assembled once), the critical speed against three bare
-    eigenvalue solves, and roots carried along a coefficient sweep (gallopkit.modes.carry_roots)."""
-    from gallopkit.modes import band_wavenumbers, carry_roots
+    eigenvalue solves, and roots carried along a coefficient sweep (gallopkit.cable.modes.carry_roots)."""
+    from gallopkit.cable.modes import band_wavenumbers, carry_roots
 
     rep = pick(size, 3, 1, 1)
     out = {}
@@ -268,7 +269,7 @@ class Clusters:
         """A started (cluster, client) with `n` workers; close with :meth:`release`."""
         from distributed import Client
 
-        from gallopkit.sweep import local_cluster
+        from gallopkit.scaleout.sweep import local_cluster
 
         if not self.shared:
             cluster = local_cluster(n)  # the cluster a sweep makes for itself
@@ -301,7 +302,7 @@ class Clusters:
 
 
 def bench_sweeps(size, clusters):
-    from gallopkit.sweep import sweep
+    from gallopkit.scaleout.sweep import sweep
 
     out = {}
     # throughput with 1 and 2 workers on the same grid (cluster start-up excluded)
@@ -366,9 +367,9 @@ def bench_devices(size):
     """Exact modes with real devices, N = 10 a plane: times and ratios within this run."""
     import numpy as np
 
-    from gallopkit.dampers import Device
-    from gallopkit.devicemodes import device_modes
-    from gallopkit.modes import damper_modes
+    from gallopkit.cable.dampers import Device
+    from gallopkit.cable.devicemodes import device_modes
+    from gallopkit.cable.modes import damper_modes
 
     rep = pick(size, 5, 2, 1)
     T, m, L = 3.69e6, 98.6, 215.11
@@ -381,7 +382,7 @@ def bench_devices(size):
     t_two, _ = best(lambda: device_modes(L, T, m, [Device(0.08, 0.0, c), Device(0.95, 45.0, 3e5)], 10, np.eye(2)),
                     rep)
     p = gallopkit.load_params(PAPER, ["analysis.modal_method=exact", "dampers.0.stiffness=1e5"])
-    from gallopkit.tuning import maximise
+    from gallopkit.structure.tuning import maximise
 
     t_max, r = best(lambda: maximise(p, 0, 1), 1)
     return {"dedicated_dashpot_s": t_ded, "general_dashpot_s": t_gen, "general_over_dedicated": t_gen / t_ded,
@@ -391,7 +392,7 @@ def bench_devices(size):
 
 def bench_fe_modes(size):
     """FE modes against exact modes for one critical speed, and the FE mode solve's scaling."""
-    from gallopkit.femodes import fe_frames
+    from gallopkit.structure.bases import fe_frames
 
     rep = pick(size, 7, 1, 1)
     out = {}

@@ -142,9 +142,9 @@ def test_interrupted_sweeps_resume_to_the_bytes_of_an_uninterrupted_one(tmp_path
     from distributed import LocalCluster
 
     import gallopkit
-    from gallopkit import dataset
+    from gallopkit import files as dataset
     from gallopkit.cli import main
-    from gallopkit.sweep import parse_vary, sweep
+    from gallopkit.scaleout.sweep import parse_vary, sweep
 
     folder = tmp_path / "maps"
     folder.mkdir()

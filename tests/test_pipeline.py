@@ -124,7 +124,7 @@ def test_concurrent_replaces_in_one_folder_stay_whole(pipeline, tmp_path):
     """The replace step under stress: many replaces of one results folder at once."""
     from concurrent.futures import ThreadPoolExecutor
 
-    from gallopkit.dataset import folder_lock, temporary_folder
+    from gallopkit.files.temporaries import folder_lock, temporary_folder
 
     out = tmp_path / "results"
     out.mkdir()
@@ -150,7 +150,7 @@ def test_two_runs_into_one_folder_take_turns(workbook, tmp_path):
     import subprocess
     import sys
 
-    from gallopkit.dataset import LOCK_NAME, folder_lock
+    from gallopkit.files.temporaries import LOCK_NAME, folder_lock
 
     (workbook / "bad.ipynb").unlink()
     for k in range(2):

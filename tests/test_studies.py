@@ -8,8 +8,8 @@ import pytest
 import xarray as xr
 
 from gallopkit import workbook
-from gallopkit.params import ParameterError
-from gallopkit.system import critical_wind_speed
+from gallopkit.parameters.messages import ParameterError
+from gallopkit.galloping.critical import critical_wind_speed
 
 
 def test_quick_wind_speeds_keep_the_range(paper):
@@ -164,8 +164,8 @@ def test_hardware_retuning_is_the_maximum_of_the_real_device(paper):
     """Reference: gallopkit.tuning.maximise on the same device (the c that maximises the damping
     of mode 1, exact modes) and critical_wind_speed with it; re-tuning a stiff spring recovers
     damping the installed c does not reach."""
-    from gallopkit.params import with_overrides
-    from gallopkit.tuning import maximise
+    from gallopkit.parameters.overrides import with_overrides
+    from gallopkit.structure.tuning import maximise
 
     ds = workbook.hardware_sweep(paper, "stiffness", values=[0.5], retune=True)
     p = with_overrides(paper, {"dampers.0.stiffness": 0.5 * paper.cable.tension / (
@@ -274,7 +274,7 @@ def wind_dir(paper):
 
 
 def test_wind_direction_at_yaw_90_is_the_papers_wind_exactly(paper, wind_dir):
-    from gallopkit.params import with_overrides
+    from gallopkit.parameters.overrides import with_overrides
     from gallopkit.workbook.studies.wind_direction import ANALYSES
 
     ds = wind_dir
@@ -294,7 +294,7 @@ def test_wind_direction_at_yaw_90_is_the_papers_wind_exactly(paper, wind_dir):
 def test_wind_direction_geometry_is_windgeometrys(paper, wind_dir):
     import math
 
-    from gallopkit.windgeometry import wind_geometry
+    from gallopkit.aerodynamics.geometry import wind_geometry
 
     ds = wind_dir
     theta = paper.cable.inclination
@@ -385,7 +385,7 @@ def test_dry_galloping_control_without_reynolds_terms_is_stable(dry_yaw):
 
 
 def test_dry_galloping_yaw_90_is_critical_wind_speed(dry, dry_yaw):
-    from gallopkit.params import with_overrides
+    from gallopkit.parameters.overrides import with_overrides
 
     for a, case in (("full", "full"), ("2.ii", "2.ii")):
         cs = critical_wind_speed(with_overrides(dry, {"analysis.modal_method": "exact"}), case)
@@ -396,7 +396,7 @@ def test_dry_galloping_yaw_90_is_critical_wind_speed(dry, dry_yaw):
 
 
 def test_dry_galloping_unstable_at_start_is_a_flag_not_a_speed(dry):
-    from gallopkit.params import with_overrides
+    from gallopkit.parameters.overrides import with_overrides
 
     p = with_overrides(dry, {"analysis.wind_speed.start": 25.0})  # inside the crisis, above the onset
     ds = workbook.dry_galloping_damping(p, damping_ratios=[0.0005], analyses=["full"], fe_check=False)
@@ -418,7 +418,7 @@ def test_dry_galloping_damping_raises_the_onset(dry):
 
 
 def test_dry_galloping_onset_sits_in_the_crisis(dry):
-    from gallopkit import aero
+    from gallopkit.aerodynamics import aero
 
     r = workbook.dry_galloping_reynolds(dry)
     a = r.attrs
@@ -434,7 +434,7 @@ def test_dry_galloping_onset_sits_in_the_crisis(dry):
 
 
 def test_dry_galloping_criteria_are_gallopkits_functions(dry, paper):
-    from gallopkit import criteria
+    from gallopkit.galloping import criteria
 
     c = workbook.dry_galloping_criteria(dry, paper)
     t = workbook.dry_galloping_table(c)
@@ -512,7 +512,7 @@ def _by_hand_scruton_failures(ds, planes, n_checked, limit):
 
 
 def test_bridge_quick_keeps_the_shortest_and_the_longest(quick_bridge):
-    from gallopkit.bridges import load_bridge
+    from gallopkit.scaleout.bridges import load_bridge
 
     full = load_bridge(workbook.EXAMPLE_BRIDGE)
     lengths = [s.cable["length"] for s in full.stays]

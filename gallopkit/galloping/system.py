@@ -1,0 +1,290 @@
+r"""The galloping eigenproblem (Eqs. 24-31) and its critical wind speed.
+
+With the retained modal coordinates P (docs/theory.md (23)-(26), paper Eqs. 24-30), Eq. (24) becomes
+:math:`\dot P = S P` with
+
+.. math:: S(U_e) = \Lambda - G^{-1}\Phi_a\Lambda, \qquad
+          \Phi_a[(\alpha,k),(\beta,j)] = \tfrac12\rho\int_0^L U b\, C_{\alpha\beta}\,
+          \varphi_{\alpha k}\varphi_{\beta j}\,dz \quad\text{(Eq. 30)} .
+
+Derivation (checked): the modal force of coordinate k is :math:`f_k = \int\varphi_k f\,dz`
+(Eq. A.14) and the aerodynamic force is :math:`f = -\tfrac12\rho U b\,C_{a0}\dot q` with
+:math:`\dot q = \sum_j \lambda_j\varphi_j p_j` (Eq. A.15), so
+:math:`g_k(\dot p_k - \lambda_k p_k) = -\sum_j \Phi_{a,kj}\lambda_j p_j`. A conjugate
+coordinate carries :math:`\bar\varphi, \bar\lambda, \bar g` and enters :math:`\Phi_a` with
+the plain (unconjugated) product of shapes. With :math:`U(z) = U_e\chi(z)` (Eq. 31),
+:math:`\Phi_a = U_e\hat\Phi` is assembled once per case and
+:math:`S = \Lambda + U_e A`, :math:`A = -G^{-1}\hat\Phi\Lambda`.
+"""
+from __future__ import annotations
+
+import copy
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from gallopkit.aerodynamics import aero, wind
+from gallopkit._blas import single_blas_thread
+from gallopkit.cable.basis import ModalBasis
+from gallopkit.parameters.schema import Params
+from gallopkit.aerodynamics.aero import reynolds_search_start
+
+__all__ = ["GallopingSystem", "assemble", "CASE_NAMES"]
+
+#: The paper's names of the cases (docs/theory.md, the cases table).
+CASE_NAMES = {
+    "1.i": "xy coupled (with damper)",
+    "1.ii": "y uncoupled (with damper)",
+    "1.i.r": "xy coupled (phi_y real)",
+    "1.ii.r": "y uncoupled (phi_y real)",
+    "2.i": "modal and plane coupling (w/o damper)",
+    "2.ii": "xy coupled (w/o damper), no modal coupling",
+    "2.iii": "y uncoupled (w/o damper)",
+    "full": "every coordinate kept (beyond the paper)",
+}
+
+
+@dataclass
+class GallopingSystem:
+    r"""The assembled system of one case: :math:`S(U_e) = \Lambda + U_e A` (module docstring).
+
+    Attributes
+    ----------
+    case : str
+    coords : ModalBasis
+        The retained coordinates (labels plane, n, conjugate; eigenvalues).
+    Lambda : complex ndarray, shape (n,)
+        Diagonal of :math:`\Lambda` [1/s].
+    A : complex ndarray, shape (n, n)
+        :math:`-G^{-1}\hat\Phi\Lambda` [1/m] (per unit reference wind speed) in the velocity
+        form of Eq. (26); zero in the derivative form.
+    Phi_hat : complex ndarray, shape (n, n)
+        :math:`\hat\Phi = \Phi_a/U_e` [kg/m].
+    B : complex ndarray, shape (n, n), or None
+        :math:`G^{-1}\hat\Phi` [1/m] in the derivative form (case ``full`` with exact modes),
+        where the modal velocity is the time derivative of the truncated displacement
+        expansion and :math:`S = (I + U_e B)^{-1}\Lambda` (docs: theory, truncation of the
+        modal velocity); None in the velocity form.
+    J : complex ndarray, shape (n, n), or None
+        The modal state matrix when a basis carries a near-defective pair (2x2 blocks, see
+        :meth:`gallopkit.cable.modes.Modes.state_matrix`), standing for diag(Lambda); G is then
+        the Gram matrix with the same blocks. None otherwise.
+    """
+
+    case: str
+    coords: ModalBasis
+    Lambda: np.ndarray
+    A: np.ndarray
+    Phi_hat: np.ndarray
+    shape_norms: np.ndarray = field(default=None, repr=False)  # int |phi_k|^2 dz per coordinate [m]
+    B: np.ndarray | None = field(default=None, repr=False)  # G^-1 Phi_hat [1/(m/s)] (derivative form)
+    J: np.ndarray | None = field(default=None, repr=False)  # state matrix with pair blocks (else diag Lambda)
+    phi_at: object = field(default=None, repr=False)  # U -> Phi_a(U), a damping not linear in U (else None)
+    gram: np.ndarray | None = field(default=None, repr=False)  # G (for phi_at)
+    derivative_form: bool = field(default=False, repr=False)  # (for phi_at)
+    search_from: float = 0.0  # lowest speed the aerodynamic model covers [m/s] (0: linear)
+
+    @property
+    def size(self) -> int:
+        return self.Lambda.size
+
+    @property
+    def form(self) -> str:
+        """'velocity' (Eq. 26: S = Lambda + U A) or 'derivative' (S = (I + U B)^-1 Lambda)."""
+        if self.phi_at is not None:
+            return "derivative" if self.derivative_form else "velocity"
+        return "velocity" if self.B is None else "derivative"
+
+    @property
+    def linear(self) -> bool:
+        """S(U) is linear in U (Phi_a = U Phi_hat); else it is rebuilt at each speed from
+        the cached shapes (a Reynolds-dependent table, docs/theory.md (W6))."""
+        return self.phi_at is None
+
+    def _nonlinear(self, U: float) -> np.ndarray:
+        J0 = np.diag(self.Lambda).astype(complex) if self.J is None else self.J
+        Phi = self.phi_at(float(U))
+        GinvPhi = Phi / np.diag(self.gram)[:, None] if self.J is None else np.linalg.solve(self.gram, Phi)
+        if self.derivative_form:
+            return np.linalg.solve(np.eye(self.size) + GinvPhi, J0)
+        return J0 - GinvPhi @ J0
+
+    @property
+    def first_order(self) -> np.ndarray:
+        """dS/dU at U = 0 [1/m]: A - B J (both forms give -G^-1 Phi_hat J there); for a
+        damping not linear in U, the one-sided difference at the lowest covered speed."""
+        if self.phi_at is not None:
+            u0 = self.search_from
+            h = 1e-6 * max(u0, 1.0)
+            return (self._nonlinear(u0 + h) - self._nonlinear(u0)) / h
+        if self.B is None:
+            return self.A
+        return self.A - (self.B @ self.J if self.J is not None else self.B * self.Lambda[None, :])
+
+    def matrix(self, wind_speed) -> np.ndarray:
+        r"""S at reference wind speed(s) U_e [m/s]: shape (n, n), or (len(U), n, n) for an array.
+
+        :math:`S = (I + U_e B)^{-1}(J + U_e A)`, J = diag(Lambda) but for the blocks of
+        near-defective pairs; B is absent in the velocity form.
+        """
+        U = np.asarray(wind_speed, dtype=float)
+        if self.phi_at is not None:
+            if U.ndim == 0:
+                return self._nonlinear(float(U))
+            return np.stack([self._nonlinear(u) for u in U.ravel()]).reshape(U.shape + (self.size, self.size))
+        S = U[..., None, None] * self.A
+        idx = np.arange(self.size)
+        if self.J is None:
+            S[..., idx, idx] += self.Lambda
+        else:
+            S = S + self.J
+        if self.B is None or not U.any():
+            return S
+        Mx = U[..., None, None] * self.B
+        Mx[..., idx, idx] += 1.0
+        return np.linalg.solve(Mx, S)
+
+    def slopes(self, wind_speed: float, lam: np.ndarray, V: np.ndarray) -> np.ndarray:
+        """First-order sensitivities d(lambda_i)/dU of the eigenpairs (lam, V) of S(U) [1/m]."""
+        if self.phi_at is not None:  # central differences of S (rebuilt at each speed)
+            U = float(wind_speed)
+            h = 1e-6 * max(U, 1.0)
+            lo = max(U - h, self.search_from)
+            dS = (self._nonlinear(U + h) - self._nonlinear(lo)) / (U + h - lo)
+            return np.einsum("ij,ji->i", np.linalg.solve(V, dS), V)
+        if self.B is None:  # d(lambda_i)/dU = (V^-1 A V)_ii
+            return np.einsum("ij,ji->i", np.linalg.solve(V, self.A), V)
+        # derivative form (A = 0): S v = mu v <=> J v = mu (I + U B) v, so with the left
+        # eigenvectors V^-1, d(mu_i)/dU = -mu_i (V^-1 (I + U B)^-1 B V)_ii
+        Mx = float(wind_speed) * self.B
+        Mx[np.diag_indices(self.size)] += 1.0
+        X = np.linalg.solve(Mx, self.B @ V)
+        return -lam * np.diagonal(np.linalg.solve(V, X))
+
+    def derivative(self, wind_speed: float) -> tuple[np.ndarray, np.ndarray]:
+        r"""S(U) and dS/dU [1/s, 1/m] at one speed (docs/theory.md (H2)).
+
+        Velocity form: dS/dU = A. Derivative form, :math:`S = (I + UB)^{-1}J`:
+        :math:`dS/dU = -(I + UB)^{-1} B S`. A damping not linear in U: central differences
+        of S, as :meth:`slopes`.
+        """
+        U = float(wind_speed)
+        if self.phi_at is not None:
+            h = 1e-6 * max(U, 1.0)
+            lo = max(U - h, self.search_from)
+            return self._nonlinear(U), (self._nonlinear(U + h) - self._nonlinear(lo)) / (U + h - lo)
+        if self.B is None:
+            return self.matrix(U), self.A
+        n = self.size
+        Mx = U * self.B
+        Mx[np.diag_indices(n)] += 1.0
+        J0 = self.J if self.J is not None else np.diag(self.Lambda).astype(complex)
+        X = np.linalg.solve(Mx, np.hstack([J0 + U * self.A, self.B]))  # one factorisation: S, (I + UB)^-1 B
+        S = X[:, :n]
+        return S, -X[:, n:] @ S
+
+    def eigvals(self, wind_speed) -> np.ndarray:
+        """System eigenvalues [1/s] at U_e (batched over an array of speeds)."""
+        return np.linalg.eigvals(self.matrix(wind_speed))
+
+    def max_growth_rate(self, wind_speed: float) -> float:
+        """max Re(eig S(U_e)) [1/s]."""
+        return float(self.eigvals(float(wind_speed)).real.max())
+
+    def participation(self, vectors) -> np.ndarray:
+        r"""Modal participation of each coordinate in eigenvectors (columns), rows summing to 1.
+
+        Weight :math:`|v_k|^2 \int|\varphi_k|^2 dz` (the coordinate's share of the
+        displacement norm, cross terms neglected). Shape (..., n_coordinates, n_eig).
+        """
+        w = self._shape_norms()
+        p = np.abs(vectors) ** 2 * w[:, None]
+        return p / p.sum(axis=-2, keepdims=True)
+
+    def _shape_norms(self):
+        return self.shape_norms
+
+
+def table_stations(params: Params) -> list[float]:
+    """z/L of an along-cable coefficient table: the interpolated coefficients kink there."""
+    rows = params.aerodynamics.along_cable
+    return [] if rows is None else [r.z_over_L for r in rows]
+
+
+def _aero_weights(params: Params, z: np.ndarray, wq: np.ndarray, wind_speed: float | None = None) -> np.ndarray:
+    r"""Quadrature weights of Eq. (30) per unit U_e: :math:`\tfrac12\rho\chi(z) b(z) C_{a0}(z) w`, shape (nz, 2, 2)
+    (:func:`gallopkit.aerodynamics.aero.damping_density`, with the wind's geometry)."""
+    f = aero.flow_along(params, z, wind_speed)
+    return 0.5 * params.wind.air_density * (f["profile"] * f["width"] * wq)[:, None, None] * f["C"]
+
+
+@single_blas_thread
+def assemble(params: Params, case: str, n_modes: int | None = None, method: str | None = None,
+             basis: ModalBasis | None = None, split: int = 1) -> GallopingSystem:
+    """Assemble the system matrices of `case` (Eqs. 24-30) once; S(U) is then linear in U.
+
+    Parameters
+    ----------
+    params : Params
+    case : str
+        One of :data:`gallopkit.parameters.schema.CASES`.
+    n_modes, method : optional
+        Override ``params.analysis.n_modes`` and ``modal_method``.
+    basis : ModalBasis, optional
+        The retained coordinates; by default :func:`gallopkit.structure.bases.case_basis`. The
+        system reads nothing else of the structure (no damper position, plane or law).
+    split : int
+        FE modes (``modal_method: fe``): every element of their mesh split into this many
+        (2: the finer mesh of the error estimate of :func:`critical_wind_speed`).
+    """
+    from gallopkit.structure.bases import case_basis
+
+    n_modes = params.analysis.n_modes if n_modes is None else n_modes
+    method = params.analysis.modal_method if method is None else method
+    wind.check_profile(params)
+    co = case_basis(params, case, n_modes, method, split) if basis is None else basis
+    # one quadrature fine enough for every frame, split at every kink and table station;
+    # each frame's shapes are evaluated on it once and give G (Eq. A.8/D5), Phi_a (Eq. 30), norms
+    z, wq = co.quadrature(table_stations(params))
+    shapes, gram = co.evaluate(z, wq)
+    # the system's own copy of the basis carries the modal constants g of this quadrature; the
+    # basis given is left as it was (a bridge reuses one basis across its yaws)
+    co = copy.copy(co)
+    co.g = np.diag(gram).copy()
+    norms = np.einsum("z,zak->k", wq, np.abs(shapes) ** 2)
+    pidx = np.where(co.plane == "x", 0, 1)
+
+    flat = shapes.reshape(-1, co.size)  # (nz * 2, n): the planes' components of each point
+
+    def project(W):
+        # Phi_kl = sum over z, a, b of psi_ak(z) W_ab(z) psi_bl(z): one product
+        Phi = flat.T @ np.einsum("zab,zbk->zak", W, shapes).reshape(-1, co.size)
+        if case in ("1.ii", "1.ii.r", "2.iii"):
+            Phi[pidx[:, None] != pidx[None, :]] = 0.0  # plane coupling neglected (one plane anyway)
+        if case in ("2.ii", "2.iii"):
+            Phi[co.pair[:, None] != co.pair[None, :]] = 0.0  # modal coupling neglected: pairs k separately
+        return Phi
+
+    Lam = co.eigenvalue
+    J = co.state()
+    if not aero.is_linear(params):  # a Reynolds-dependent table: Phi_a(U) rebuilt at each speed
+        u_lo = reynolds_search_start(params, z)
+
+        def phi_at(U):
+            if U == 0.0:
+                return np.zeros((co.size, co.size), complex)
+            return float(U) * project(_aero_weights(params, z, wq, U))
+
+        zero = np.zeros((co.size, co.size), complex)
+        return GallopingSystem(case, co, Lam, zero, zero, norms, None, J, phi_at=phi_at, gram=gram,
+                               derivative_form=bool(co.complete), search_from=u_lo)
+    W = _aero_weights(params, z, wq)
+    Phi = project(W)
+    # G^-1 Phi_hat; with a near-defective pair G and J have 2x2 blocks (docs: theory)
+    GinvPhi = Phi / co.g[:, None] if J is None else np.linalg.solve(gram, Phi)
+    if co.complete:
+        # every coordinate of a complete exact basis: the derivative form (docs: theory,
+        # truncation of the modal velocity) keeps the quasi-static share of the modes left out
+        return GallopingSystem(case, co, Lam, np.zeros_like(Phi), Phi, norms, GinvPhi, J)
+    A = -(GinvPhi * Lam[None, :] if J is None else GinvPhi @ J)
+    return GallopingSystem(case, co, Lam, A, Phi, norms, None, J)

@@ -1,0 +1,414 @@
+"""A whole bridge on dask.distributed: one task per stay, results streamed to disk, resumable
+(the Bridges page of the docs; ``gallopkit bridge``).
+
+:func:`run_bridge` computes every stay (:func:`gallopkit.scaleout.bridges.stay.solve_stay`) on a
+:class:`distributed.LocalCluster` of its own, on an existing scheduler (any
+dask.distributed deployment: dask-jobqueue, Kubernetes), or in this process
+(``workers=0``). A few stays are in flight at a time; each finished stay is written at
+once to ``OUTPUT.partial/`` (one checksummed slab a stay, the store of
+:mod:`gallopkit.scaleout.sweep`), so the client's memory does not grow with the bridge and an
+interrupted run keeps the stays it finished: ``resume=True`` continues from them, and
+the file is then the same, byte for byte, as that of an uninterrupted run. A stay whose
+computation raises is recorded (``status`` 1, ``failure_reason``) and the others complete.
+"""
+from __future__ import annotations
+
+import dataclasses
+import os
+import sys
+from pathlib import Path
+
+import numpy as np
+import xarray as xr
+
+from gallopkit._version import __version__
+from gallopkit import references
+from gallopkit.files.netcdf import CHECKSUMS_ATTR, CRC_ATTR, FileIntegrityError, seal
+from gallopkit.files.interrupts import interruptible, uninterrupted
+from gallopkit.files.temporaries import remove_stale, temporary_beside
+from gallopkit.parameters.messages import ParameterError
+from gallopkit.scaleout.sweep import client_for, close_client
+from gallopkit.files.slabs import SlabStore
+from gallopkit.scaleout.bridges.spec import Bridge, cable_table_csv
+from gallopkit.scaleout.bridges.stay import STAY_VARIABLES, checked_mask, failed_stay, solve_stay, stay_shapes
+
+__all__ = ["run_bridge", "bridge_dataset", "summary_rows", "summary_text"]
+
+#: Stays in flight per worker.
+_PER_WORKER = 2
+
+_ATTRS = {
+    "critical_wind_speed": {"units": "m s-1", "long_name": "critical U(z_e) with the installed damper "
+                                                           "(NaN: stable up to the search limit, or failed)"},
+    "system_mode": {"units": "1", "long_name": "system mode that goes unstable", "flag_values": -1,
+             "flag_meanings": "stable_in_range"},
+    "structural_mode": {"units": "1", "long_name": "dominant structural mode at onset", "flag_values": -1,
+                        "flag_meanings": "stable_in_range"},
+    "critical_plane": {"long_name": "dominant plane at onset ('' where stable)"},
+    "frequency": {"units": "Hz", "long_name": "damped frequency at onset"},
+    "unstable_at_start": {"units": "1", "long_name": "unstable already at analysis.wind_speed.start "
+                                                     "(a Reynolds-dependent table)"},
+    "reduced_velocity": {"units": "1", "long_name": "U(z_e)/(f b) at onset"},
+    "quasi_steady_doubtful": {"units": "1", "long_name": "reduced velocity below analysis.reduced_velocity_threshold "
+                                                         "(or galloping at any wind): quasi-steady theory doubtful"},
+    "truncation_doubtful": {"units": "1", "long_name": "the mode at onset is one of the top two of its band: rerun "
+                                                       "with more modes"},
+    "damping_ratio": {"units": "1", "long_name": "modal damping ratio with the installed damper (inherent included)"},
+    "scruton_number": {"units": "1", "long_name": "Scruton number m zeta/(rho D^2) with the installed damper"},
+    "lowest_critical_speed": {"units": "m s-1", "long_name": "lowest critical U(z_e) over yaw and case"},
+    "governing_yaw": {"units": "deg", "long_name": "yaw of the lowest critical speed"},
+    "governing_case": {"long_name": "case of the lowest critical speed"},
+    "meets_design": {"units": "1", "long_name": "installed damper meets design (1), not (0), failed (-1)"},
+    "meets_galloping": {"units": "1", "long_name": "no galloping below design.wind_speed at any yaw"},
+    "meets_scruton": {"units": "1", "long_name": "every checked mode has Sc >= design.scruton_min"},
+    "allowed_position": {"units": "1", "long_name": "d/L the sizing may use"},
+    "optimal_coefficient": {"units": "N s m-1", "long_name": "Krenk optimum of mode 1 at the allowed position"},
+    "sizing_coefficient": {"units": "N s m-1", "long_name": "damper coefficients of the sizing grid"},
+    "sizing_critical_speed": {"units": "m s-1", "long_name": "lowest critical U(z_e) over the cases, per yaw, "
+                                                             "with the sized damper (NaN: stable up to the search "
+                                                             "limit; -inf: unstable already at "
+                                                             "analysis.wind_speed.start, a Reynolds table)"},
+    "sizing_min_scruton": {"units": "1", "long_name": "least Scruton number of the checked modes, sized damper"},
+    "required_coefficient": {"units": "N s m-1", "long_name": "smallest damper coefficient at the allowed "
+                                                              "position that meets the design (NaN: none can)"},
+    "sizing_lower_coefficient": {"units": "N s m-1", "long_name": "the largest coefficient found not to meet the "
+                                                                  "design, below required_coefficient"},
+    "governing_criterion": {"long_name": "criterion that sizes the damper: galloping, scruton, both, none"},
+    "sizing_note": {"long_name": "why no damper can, or that the grid's smallest already does"},
+    "bisection_steps": {"units": "1", "long_name": "bisection steps of the sizing refinement"},
+    "status": {"units": "1", "long_name": "the stay's computation: 0 ok, 1 failed (see failure_reason)",
+               "flag_values": np.array([0, 1], np.int8), "flag_meanings": "ok failed"},
+    "failure_reason": {"long_name": "why the stay's computation failed ('' where it did not)"},
+}
+_INPUTS = {"length": "m", "tension": "N", "mass_per_length": "kg m-1", "width": "m", "inclination": "deg",
+           "anchorage_height": "m"}
+
+
+def _safe(bridge: Bridge, i: int) -> dict:
+    """solve_stay, a failure recorded with its reason (never raised to the client)."""
+    try:
+        return solve_stay(bridge, i)
+    except (KeyboardInterrupt, SystemExit):
+        raise
+    except Exception as exc:  # noqa: BLE001 - any error of one stay is that stay's result
+        return failed_stay(bridge, f"{type(exc).__name__}: {exc}")
+
+
+def _identity(bridge: Bridge) -> dict:
+    text = bridge.to_yaml() + "\n# stays\n" + cable_table_csv(bridge.stays, bridge.cables_source)
+    return {"gallopkit_version": __version__, "case": "bridge", "params": text, "grid": []}
+
+
+def run_bridge(bridge: Bridge, *, output=None, workers: int | None = None, scheduler: str | None = None,
+               resume: bool = False, progress: bool = False) -> xr.Dataset:
+    """Every stay of `bridge` (module docstring).
+
+    Parameters
+    ----------
+    bridge : Bridge
+        From :func:`gallopkit.scaleout.bridges.load_bridge`.
+    output : path, optional
+        netCDF file, written (checksummed, atomically) when every stay is done; meanwhile
+        the finished stays are in ``OUTPUT.partial/``.
+    workers : int, optional
+        Workers of a local cluster (default one per core); 0 computes in this process.
+    scheduler : str, optional
+        Address of an existing dask.distributed scheduler (``tcp://host:8786``).
+    resume : bool
+        Continue the interrupted run of `output` from its finished stays (the inputs must
+        be the same).
+    progress : bool
+        A progress bar on stderr.
+
+    Returns
+    -------
+    xarray.Dataset
+        :func:`bridge_dataset`.
+    """
+    if resume and output is None:
+        raise ParameterError("resume: give the output file of the interrupted bridge run")
+    if workers is not None and scheduler is not None:
+        raise ParameterError(f"workers = {workers}: applies to a local cluster only; with a scheduler its "
+                             "workers are used")
+    with interruptible():
+        store = None
+        if output is not None:
+            output = Path(output)
+            remove_stale(output.parent, output.name)
+            store = SlabStore(output, _identity(bridge), kind="bridge")
+            store.acquire(resume)
+        try:
+            results = _compute(bridge, store, workers, scheduler, progress)
+            if output is None:
+                return bridge_dataset(bridge, results)
+            _write(bridge, store, output)
+            ds = xr.open_dataset(output, engine="h5netcdf")  # lazily; HDF5 checks each chunk it reads
+            for key in (CHECKSUMS_ATTR, CRC_ATTR):
+                ds.attrs.pop(key, None)
+            return ds
+        except BaseException:
+            if store is not None:
+                store.discard_if_empty()
+            raise
+        finally:
+            if store is not None:
+                store.release()
+
+
+def _compute(bridge: Bridge, store, workers, scheduler, progress) -> list[dict]:
+    n = len(bridge.stays)
+    done: dict[int, dict] = {}
+    if store is not None:
+        store.begin(slab_rows=1, n_rows=n)
+        for k in list(store.done):
+            slab = store.load(k)
+            if slab is None or set(slab) != set(STAY_VARIABLES):
+                print(f"gallopkit: stay {k} in {store.dir} is damaged; computing it again", file=sys.stderr,
+                      flush=True)
+                store.done.pop(k)
+            else:
+                done[k] = None  # read again when the file is written, one stay at a time
+    todo = [i for i in range(n) if i not in done]
+    bar = None
+    if progress:
+        from tqdm.auto import tqdm
+
+        bar = tqdm(total=n, initial=n - len(todo), unit="stay", desc="bridge", file=sys.stderr)
+
+    def keep(i, res):
+        res = {k: np.asarray(v) for k, v in res.items()}
+        if store is not None:
+            store.store(i, res)  # on disk at once: an interruption keeps it
+            done[i] = None  # loaded again at the end: the client holds no more than the stays in flight
+        else:
+            done[i] = res
+        if bar is not None:
+            bar.update(1)
+
+    try:
+        if workers == 0 and scheduler is None:
+            for i in todo:
+                keep(i, _safe(bridge, i))
+        elif todo:
+            _distributed(bridge, todo, workers, scheduler, keep)
+    finally:
+        if bar is not None:
+            bar.close()
+    return None if store is not None else [done[i] for i in range(n)]
+
+
+def _load(bridge: Bridge, store, k: int) -> dict:
+    slab = store.load(k)
+    if slab is None:
+        raise FileIntegrityError(f"{store.dir}: the stored result of stay {bridge.stays[k].id} was damaged while "
+                                 "the bridge ran; run it again with --resume")
+    return slab
+
+
+def _write(bridge: Bridge, store, path: Path) -> None:
+    """The netCDF file of :func:`bridge_dataset` written from the stored stays, one stay at a
+    time (the client holds one stay, whatever the size of the bridge), into a temporary file
+    beside `path` that replaces it when complete; the partial store goes with it. The same
+    stays give the same bytes, however many runs computed them."""
+    import h5netcdf
+
+    n = len(bridge.stays)
+    one_case = len(bridge.cases) == 1
+    widths = {name: 1 for name, (_, dt, _) in STAY_VARIABLES.items() if np.dtype(dt).kind == "U"}
+    for k in range(n):  # every stored stay verified, and the widths of its texts
+        slab = _load(bridge, store, k)
+        for name in widths:
+            widths[name] = max(widths[name], _utf8_width(slab[name]))
+    coords, extra, attrs = _frame(bridge)
+    tmp = temporary_beside(path)
+    try:
+        with h5netcdf.File(tmp, "w") as f:
+            f.attrs.update(attrs)
+            for name, (dim, values, at) in coords.items():
+                f.dimensions[dim] = values.size
+            for name, (dim, values, at) in coords.items():
+                _variable(f, name, (dim,), values, at, (values.size,))
+            for name, (dims, values, at) in extra.items():
+                _variable(f, name, dims, values, at, values.shape)
+            rows = min(n, 16)
+            for name, (dims, dt, _) in STAY_VARIABLES.items():
+                d = ("cable", *[x for x in dims if not (one_case and x == "case")])
+                shape = tuple(f.dimensions[x].size for x in d)
+                kind = f"S{widths[name]}" if name in widths else np.dtype(dt)
+                var = f.create_variable(name, d, kind, chunks=(rows, *shape[1:]), fletcher32=True)
+                var.attrs.update(_ATTRS[name])
+                if name in widths:
+                    var.attrs["_Encoding"] = "utf-8"
+            for k in range(n):
+                slab = _load(bridge, store, k)
+                for name, (dims, dt, _) in STAY_VARIABLES.items():
+                    val = np.asarray(slab[name]).astype(dt)
+                    if one_case and "case" in dims:
+                        val = val.take(0, axis=dims.index("case"))
+                    f.variables[name][k] = np.char.encode(val, "utf-8") if name in widths else val
+        seal(tmp)
+        with uninterrupted():
+            os.replace(tmp, path)
+            store.remove()
+    finally:
+        if os.path.exists(tmp):
+            os.unlink(tmp)
+
+
+def _utf8_width(values) -> int:
+    return max([1] + [len(str(x).encode("utf-8")) for x in np.asarray(values).ravel()])
+
+
+def _variable(f, name, dims, values, attrs, chunks) -> None:
+    """A variable of the file, written whole (texts as fixed-width UTF-8, as the sweep's)."""
+    values = np.asarray(values)
+    if values.dtype.kind == "U":
+        var = f.create_variable(name, dims, f"S{_utf8_width(values)}", chunks=chunks, fletcher32=True)
+        var[...] = np.char.encode(values, "utf-8")
+        var.attrs["_Encoding"] = "utf-8"
+    else:
+        var = f.create_variable(name, dims, values.dtype, chunks=chunks, fletcher32=True)
+        var[...] = values
+    var.attrs.update(attrs)
+
+
+def _distributed(bridge, todo, workers, scheduler, keep) -> None:
+    from distributed import as_completed
+
+    client, cluster = client_for(workers if workers is not None else (os.cpu_count() or 1), scheduler)
+    try:
+        n_workers = max(1, len(client.scheduler_info()["workers"]))
+        # the longest stays first (they cost most): the last tasks are short, and no worker
+        # idles long at the end; the results are stored by stay, so the order changes no byte
+        queue = sorted(todo, key=lambda i: -float(bridge.stays[i].cable["length"]))
+        flight = {}
+
+        def submit():
+            # each task carries its own stay (a few kB), not a scattered bridge: a worker that
+            # dies then takes only its own stay with it
+            i = queue.pop(0)
+            fut = client.submit(_safe, dataclasses.replace(bridge, stays=(bridge.stays[i],)), 0, pure=False)
+            flight[fut] = i
+
+        for _ in range(min(len(queue), _PER_WORKER * n_workers + 1)):
+            submit()
+        pending = as_completed(list(flight), loop=client.loop)
+        for fut in pending:
+            i = flight.pop(fut)
+            try:
+                res = fut.result()
+            except (KeyboardInterrupt, SystemExit):
+                raise
+            except Exception as exc:  # noqa: BLE001 - a worker died under this stay
+                res = failed_stay(bridge, f"{type(exc).__name__} on the cluster: {exc}")
+            fut.release()
+            keep(i, res)
+            if queue:
+                submit()
+                pending.add(list(flight)[-1])
+    finally:
+        close_client(client, cluster)
+
+
+def _frame(bridge: Bridge):
+    """The coordinates, the stays' inputs and the attributes of a bridge's dataset."""
+    sizes = stay_shapes(bridge)
+    coords = {
+        "cable": ("cable", np.array([s.id for s in bridge.stays]), {"long_name": "stay id"}),
+        "yaw": ("yaw", bridge.yaws, {"units": "deg", "long_name": "yaw from the stay's vertical plane (90 = normal)"}),
+        "plane": ("plane", np.array(["x", "y"]), {}),
+        "mode": ("mode", np.arange(1, sizes["mode"] + 1), {"long_name": "structural mode n of each plane"}),
+        "coefficient": ("coefficient", bridge.design.coefficients.factors(),
+                        {"units": "1", "long_name": "sizing coefficient over c_opt,1 (Krenk optimum of mode 1)"}),
+    }
+    if sizes["case"] > 1:
+        coords["case"] = ("case", np.array(bridge.cases), {})
+    extra = {"scruton_checked": (("plane", "mode"), checked_mask(bridge).astype(np.int8),
+                                 {"units": "1", "long_name": "1 where the Scruton limit applies (design.scruton_modes "
+                                                             "of the planes the damper law acts in)"})}
+    for col, unit in _INPUTS.items():
+        extra[col] = (("cable",), np.array([s.cable[col] for s in bridge.stays], float), {"units": unit})
+    an = bridge.study["analysis"]
+    attrs = {
+        "title": f"gallopkit bridge: {bridge.name}",
+        "gallopkit_version": __version__,
+        "bridge": bridge.to_yaml(),
+        "cables_source": bridge.cables_source,
+        "cases": " ".join(bridge.cases),
+        "modal_method": an["modal_method"],
+        "n_modes": int(an["n_modes"]),
+        "search_limit_m_s": float(an["wind_speed"]["stop"]),
+        "design_wind_speed_m_s": float(bridge.design.wind_speed),
+        "scruton_min": float(bridge.design.scruton_min),
+        "reference": "; ".join(references.full(k) for k in (references.PAPER_KEY, "krenk2000", "pti_dc45_2018")),
+    }
+    return coords, extra, attrs
+
+
+def bridge_dataset(bridge: Bridge, results: list[dict]) -> xr.Dataset:
+    """The bridge's dataset from the stays' arrays, in stay order (the Bridges page of the docs, the dataset).
+
+    dims ``cable`` (the stay ids), ``yaw`` [deg], ``mode`` (1..N), ``plane`` (x, y),
+    ``coefficient`` (the sizing grid, as multiples of c_opt,1) and ``case`` when
+    ``analysis.cases`` has more than one. (A run with an output file writes the same
+    variables to it stay by stay, :func:`_write`.)
+    """
+    one_case = len(bridge.cases) == 1
+    coords, extra, attrs = _frame(bridge)
+    data = dict(extra)
+    for name, (dims, dt, _fill) in STAY_VARIABLES.items():
+        arr = np.stack([np.asarray(r[name]).astype(dt) for r in results])
+        d = ("cable", *dims)
+        if one_case and "case" in dims:
+            arr = arr.take(0, axis=1 + dims.index("case"))
+            d = tuple(x for x in d if x != "case")
+        data[name] = (d, arr, _ATTRS[name])
+    return xr.Dataset(data, coords=coords, attrs=attrs)
+
+
+def summary_rows(ds: xr.Dataset) -> list[dict]:
+    """One dict per stay (the text table and ``--json``)."""
+    def num(x):
+        x = float(x)
+        return None if np.isnan(x) else x
+
+    rows = []
+    for k, sid in enumerate(ds.cable.values):
+        v = {n: ds[n].values[k] for n in ("length", "inclination", "lowest_critical_speed", "governing_yaw",
+                                            "meets_design", "required_coefficient", "optimal_coefficient",
+                                            "governing_criterion", "sizing_note", "status", "failure_reason")}
+        sc = ds.scruton_number.values[k][ds.scruton_checked.values.astype(bool)]
+        rows.append({
+            "id": str(sid), "length": num(v["length"]), "inclination": num(v["inclination"]),
+            "lowest_critical_speed": num(v["lowest_critical_speed"]), "governing_yaw": num(v["governing_yaw"]),
+            "min_scruton": num(np.nanmin(sc)) if np.isfinite(sc).any() else None,  # of the checked modes
+            "meets_design": None if int(v["meets_design"]) < 0 else bool(v["meets_design"]),
+            "required_coefficient": num(v["required_coefficient"]),
+            "required_over_optimal": (num(v["required_coefficient"] / v["optimal_coefficient"])
+                                      if np.isfinite(v["required_coefficient"]) else None),
+            "governing_criterion": str(v["governing_criterion"]), "sizing_note": str(v["sizing_note"]),
+            "status": "ok" if int(v["status"]) == 0 else "failed", "failure_reason": str(v["failure_reason"]),
+        })
+    return rows
+
+
+def summary_text(ds: xr.Dataset) -> str:
+    """The per-stay summary as a text table."""
+    def f(x, fmt):
+        return "-" if x is None else format(x, fmt)
+
+    head = (f"{'stay':<10} {'L [m]':>7} {'incl':>5} {'U_cr,min':>8} {'at yaw':>6} {'Sc_min':>7} {'meets':>5} "
+            f"{'c_req [kN s/m]':>14} {'c/c_opt1':>8}  governs")
+    lines = [head, "-" * len(head)]
+    for r in summary_rows(ds):
+        if r["status"] != "ok":
+            lines.append(f"{r['id']:<10} failed: {r['failure_reason']}")
+            continue
+        creq = None if r["required_coefficient"] is None else r["required_coefficient"] / 1e3
+        meets = "-" if r["meets_design"] is None else ("yes" if r["meets_design"] else "no")
+        low = "stable" if r["lowest_critical_speed"] is None else f(r["lowest_critical_speed"], "8.2f")
+        gov = r["governing_criterion"] + (f" ({r['sizing_note']})" if r["sizing_note"] else "")
+        lines.append(f"{r['id']:<10} {f(r['length'], '7.1f')} {f(r['inclination'], '5.1f')} {low:>8} "
+                     f"{f(r['governing_yaw'], '6.0f')} {f(r['min_scruton'], '7.2f')} {meets:>5} "
+                     f"{f(creq, '14.1f')} {f(r['required_over_optimal'], '8.3f')}  {gov}")
+    return "\n".join(lines)

@@ -1,0 +1,196 @@
+"""The adapter from study parameters to modal bases (the structural side of the seam).
+
+:func:`cable_frames` turns validated :class:`~gallopkit.parameters.schema.Params` into the frames of
+:mod:`gallopkit.cable.basis` (the taut string with its devices resolved, by the chosen modal method);
+:func:`case_basis` selects the retained coordinates of a galloping case from them. The
+galloping system only sees the resulting :class:`~gallopkit.cable.basis.ModalBasis`.
+
+Which model answers for which devices: :mod:`gallopkit.structure.frames`.
+"""
+from __future__ import annotations
+
+import numpy as np
+
+from gallopkit.cable.basis import MeshFrame, ModalBasis, PlaneFrame
+from gallopkit.structure.tuning import devices
+from gallopkit.structure.femodes import device_fe_frames
+from gallopkit.parameters.overrides import with_overrides
+from gallopkit.parameters.schema import CASES, Params
+from gallopkit.parameters.messages import ParameterError
+from gallopkit.aerodynamics.geometry import geometry
+from gallopkit.structure.frames import device_frames, modal_settings, principal_layout
+
+__all__ = ["cable_frames", "fe_frames", "case_basis", "mode_table", "RealShapeFrame"]
+
+
+def cable_frames(params: Params, n_modes: int | None = None, method: str | None = None, devs=None,
+                 split: int = 1) -> list:
+    """The frames of the cable with its devices: a list of frames covering both planes.
+
+    `devs` (tuple of :class:`~gallopkit.cable.dampers.Device`) overrides the devices of `params`
+    (the tuning search varies one coefficient); by default they are the study's, each
+    coefficient resolved (:func:`gallopkit.structure.tuning.devices`). `split` > 1 splits every
+    element of the FE modes' mesh (``modal_method: fe``) into that many (the finer mesh of an
+    error estimate). The frames themselves: :func:`gallopkit.structure.frames.device_frames`.
+    """
+    n_modes, method = modal_settings(params, n_modes, method)
+    devs = devices(params, method) if devs is None else tuple(devs)
+    return device_frames(params, devs, n_modes, method, split)
+
+
+def fe_frames(params: Params, n_modes: int | None = None, elements=None, *, split: int = 1, devs=None) -> list:
+    """The FE frames of the cable with its devices (:func:`gallopkit.structure.femodes.device_fe_frames`),
+    by default the study's devices with each coefficient resolved."""
+    return device_fe_frames(params, devices(params) if devs is None else devs, n_modes, elements, split=split)
+
+
+class RealShapeFrame(PlaneFrame):
+    """The '.r' simplification of a principal-plane frame: its damped eigenvalues with the
+    taut-string shapes sin(n pi z/L) and the classical g = 2 m_n(lambda_n + zeta_n omega_n),
+    m_n = m L/2 (docs/theory.md (16); the paper's cases 1.i.r, 1.ii.r)."""
+
+    def __init__(self, frame):
+        osc = frame.oscillatory
+        self.unit = frame.unit if hasattr(frame, "unit") else np.array([0.0, 1.0])
+        self.method = frame.method + "-real-shapes"
+        self.eigenvalue = frame.eigenvalue[osc]
+        self.n = frame.n[osc]
+        self.oscillatory = np.ones(self.n.size, bool)
+        self.pairs = ()
+        self.kinks = []
+        self.kmax = float(np.pi * self.n.max())
+        self.length = frame.length
+        self.mass_per_length = getattr(frame, "mass_per_length", None) or frame.modes.mass_per_length
+
+    def vector_shape(self, z):
+        z = np.atleast_1d(np.asarray(z, float))
+        phi = np.sin(np.outer(z / self.length, self.n * np.pi)) + 0j
+        return self.unit[None, :, None] * phi[:, None, :]
+
+    def gram(self, w, psi):
+        lam = self.eigenvalue
+        m_n = self.mass_per_length * self.length / 2.0  # m * int sin^2 = m L / 2
+        return np.diag(2.0 * m_n * (lam - lam.real))
+
+    def state_matrix(self):
+        return np.diag(self.eigenvalue)
+
+
+def case_basis(params: Params, case: str, n_modes: int | None = None, method: str | None = None,
+               split: int = 1) -> ModalBasis:
+    """The retained coordinates of `case` (docs/theory.md, the cases table; the paper's cases, Sect. 5).
+
+    ``full`` keeps every mode of every frame and the conjugate of each oscillatory one. The
+    paper's cases 1.* need devices in principal planes (they keep the planes apart); 2.*
+    are the cable without devices.
+    """
+    from gallopkit.aerodynamics.geometry import across_wind_plane
+
+    if case not in CASES:
+        raise ParameterError(f"case = {case!r}: allowed are {', '.join(CASES)}")
+    n_modes = params.analysis.n_modes if n_modes is None else n_modes
+    method = params.analysis.modal_method if method is None else method
+    across = across_wind_plane(geometry(params).flow_angle)
+    if case.startswith("2."):
+        frames = cable_frames(with_overrides(params, {"dampers": []}), n_modes, method, split=split)
+        planes = ("x", "y") if case in ("2.i", "2.ii") else (across,)
+        blocks = [(f, f.oscillatory, False) for f in frames if f.planes[0] in planes]
+        if method == "fe" and case == "2.ii":
+            return ModalBasis(blocks, pair=pair_by_shape(blocks), pairing="shape")
+        return ModalBasis(blocks)
+    if case == "full":
+        frames = cable_frames(params, n_modes, method, split=split)
+        blocks = []
+        for f in frames:
+            blocks += [(f, np.ones(f.n.size, bool), False), (f, f.oscillatory, True)]
+        complete = all(f.method in ("exact", "string") for f in frames)
+        return ModalBasis(blocks, complete)
+    if not params.dampers:
+        raise ParameterError(
+            f"case = {case!r} needs a damper (cases 1.* are 'with damper'), but dampers is empty; "
+            "use the cases 2.* for the cable without a damper")
+    devs = devices(params, method)
+    if not principal_layout(devs):
+        bad = next(i for i, d in enumerate(devs) if d.principal_plane is None)
+        raise ParameterError(
+            f"case = {case!r} keeps the planes apart, but dampers.{bad} is inclined (direction "
+            f"{devs[bad].angle:g} deg): use case full")
+    frames = cable_frames(params, n_modes, method, devs, split=split)
+    damped = {d.principal_plane for d in devs}
+    planes = ("x", "y") if case in ("1.i", "1.i.r") else (across,)
+    blocks = []
+    for f in frames:
+        p = f.planes[0]
+        if p not in planes:
+            continue
+        if p not in damped:
+            blocks.append((f, f.oscillatory, False))  # undamped plane: conjugates dropped (paper)
+            continue
+        if case.endswith(".r"):
+            f = RealShapeFrame(f)
+        blocks += [(f, f.oscillatory, False), (f, f.oscillatory, True)]
+    return ModalBasis(blocks)
+
+
+def pair_by_shape(blocks) -> np.ndarray:
+    r"""The pair label of every coordinate of an x and a y frame (case 2.ii without modal
+    coupling, FE modes): each y-plane mode gets the structural index n of the x-plane mode
+    it resembles most, by the modal assurance criterion
+    :math:`|\intarphi_xarphi_y dz|^2 / (\int|arphi_x|^2 dz\int|arphi_y|^2 dz)` maximised
+    over one-to-one assignments (docs/theory.md (F6)); unmatched ones get labels of their own.
+    With sag the planes do not share frequencies, and the first symmetric in-plane mode may lie
+    above the second mode (Irvine's cross-over), so the paper's pairing by index would pair
+    unlike shapes."""
+    from scipy.optimize import linear_sum_assignment
+
+    (fx, mx, _), (fy, my, _) = sorted(blocks, key=lambda b: b[0].planes[0])
+    z, w = fx.element_quadrature()
+    px = fx.vector_shape(z)[:, 0][:, mx]
+    py = fy.vector_shape(z)[:, 1][:, my]
+    cross = np.abs((w[:, None] * px).T @ py) ** 2
+    norm = np.outer(w @ np.abs(px) ** 2, w @ np.abs(py) ** 2)
+    rows, cols = linear_sum_assignment(-cross / norm)
+    nx, ny = fx.n[mx], fy.n[my]
+    label_y = np.arange(ny.size) + 10_000  # unmatched: own labels
+    label_y[cols] = nx[rows]
+    order = {id(fx): nx, id(fy): label_y}
+    return np.concatenate([order[id(f)] for f, _, _ in blocks])
+
+
+def mode_table(params: Params, n_modes: int | None = None, method: str | None = None) -> list[dict]:
+    """Every mode of the cable with its devices, both planes, as rows (for ``gallopkit modes``).
+
+    Each row: ``n`` (structural index, 0 for a non-oscillatory mode), ``plane`` (dominant),
+    ``kind``, ``participation_x`` and ``participation_y`` (shares of
+    :math:`\\int|\\psi|^2 dz` in each plane, summing to 1), the eigenvalue, the damped
+    frequency [Hz] and the damping ratio. Ordered by dominant plane (x first), oscillatory
+    modes by frequency, then the non-oscillatory ones.
+    """
+    from gallopkit.cable.modes import quadrature
+
+    rows = []
+    for f in cable_frames(params, n_modes, method):
+        L = f.length
+        if isinstance(f, MeshFrame):
+            z, w = f.element_quadrature()
+        else:
+            zeta, w = quadrature(f.kinks, f.kmax)
+            z, w = zeta * L, w * L
+        psi = f.vector_shape(z)
+        e = np.einsum("z,zak->ak", w, np.abs(psi) ** 2)
+        share = e / e.sum(axis=0, keepdims=True)
+        lam = f.eigenvalue
+        for k in range(lam.size):
+            rows.append({
+                "n": int(f.n[k]),
+                "plane": str(f.planes[k]),
+                "kind": "oscillatory" if f.oscillatory[k] else "non-oscillatory",
+                "participation_x": float(share[0, k]),
+                "participation_y": float(share[1, k]),
+                "eigenvalue_real": float(lam[k].real),
+                "eigenvalue_imag": float(lam[k].imag),
+                "frequency": float(lam[k].imag / (2 * np.pi)),
+                "damping_ratio": float(-lam[k].real / abs(lam[k])) + 0.0,
+            })
+    rows.sort(key=lambda r: (r["plane"], r["kind"] != "oscillatory", r["frequency"], -r["eigenvalue_real"]))
+    return rows
