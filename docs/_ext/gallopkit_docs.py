@@ -4,7 +4,9 @@
   (rendered by myst-nb with ``nb_execution_mode = "off"``: never re-executed), and
   ``notebooks/index.md`` listing them;
 - ``gallery.md``: every ``results/*/*.png``, captioned with its study's ``summary.json`` title;
-- ``bibliography.md``: :func:`gallopkit.references.bibliography` and the BibTeX entries.
+- ``bibliography.md``: :func:`gallopkit.references.bibliography` and the BibTeX entries;
+
+and the API pages (``api/``, autosummary's) of modules that no longer exist are removed.
 
 A page is rewritten only when its text changes, so an incremental build stays incremental.
 """
@@ -91,9 +93,24 @@ def bibliography(docs: Path) -> None:
     _write(docs / "bibliography.md", "\n".join(lines))
 
 
+def stale_api_pages(docs: Path) -> None:
+    """Remove the API pages autosummary wrote for modules that no longer exist (docs/api/ is
+    generated and git-ignored: a module moved or removed would leave its page behind)."""
+    import importlib.util
+
+    for page in (docs / "api").glob("gallopkit*.rst"):
+        try:
+            found = importlib.util.find_spec(page.stem) is not None
+        except (ImportError, ValueError):  # a parent package that is gone
+            found = False
+        if not found:
+            page.unlink()
+
+
 def _generate(app) -> None:
     docs = Path(app.srcdir)
     results = docs.parent / "results"
+    stale_api_pages(docs)
     notebooks(docs, results)
     gallery(docs, results)
     bibliography(docs)
@@ -106,6 +123,6 @@ def _theory_glob(app, docname, source) -> None:
 
 
 def setup(app):
-    app.connect("builder-inited", _generate)
+    app.connect("builder-inited", _generate, priority=100)  # before autosummary reads docs/api/
     app.connect("source-read", _theory_glob)
     return {"parallel_read_safe": True, "parallel_write_safe": True, "version": "1"}
