@@ -327,13 +327,13 @@ def bench_sweeps(size, clusters):
     }
     # peak client memory as the sweep grows, streamed to disk (cheap points: 1 mode, 1.ii)
     cheap = gallopkit.load_params(PAPER, ["analysis.n_modes=1"])
-    sizes = pick(size, (10**4, 10**5), (10**3, 10**4), (100, 400))
+    sizes = pick(size, (10**4, 10**5), (10**3, 10**4), (50, 200))
     mem = {}
     cluster, client = clusters(2)
     try:
         with tempfile.TemporaryDirectory() as tmp:
             # a first small sweep pays the one-time imports and caches of the client
-            sweep(cheap, {"dampers.0.position": np.linspace(0.02, 0.12, 50)}, case="1.ii",
+            sweep(cheap, {"dampers.0.position": np.linspace(0.02, 0.12, pick(size, 50, 50, 10))}, case="1.ii",
                   scheduler=cluster.scheduler_address, progress=False, output=Path(tmp) / "warm.nc").close()
             for npts in sizes:
                 k = int(round(npts**0.5))

@@ -20,10 +20,12 @@ def paper():
 
 @pytest.hookimpl(tryfirst=True)  # before pytest-xdist's loadgroup reads the groups
 def pytest_collection_modifyitems(config, items):
-    """Every expensive fixture computed once a session, whatever the number of processes: the tests
-    of a module that use a module-scoped fixture of that module run in one xdist group (with
-    ``--dist loadgroup``), unless a test names a group itself. The module-scoped fixtures of the
-    test modules are the expensive references (FE solves, studies, built wheels)."""
+    """Every expensive fixture computed once a session, whatever the number of processes: a test
+    that uses module-scoped fixtures of its own module runs in the xdist group of the one among
+    them that the others do not build on (with ``--dist loadgroup``), unless it names a group
+    itself; so the tests of one expensive fixture share a process, and different fixtures of a
+    module spread over the processes. The module-scoped fixtures of the test modules are the
+    expensive references (FE solves, studies, built wheels)."""
     for item in items:
         if item.get_closest_marker("xdist_group") is not None:
             continue
@@ -31,8 +33,13 @@ def pytest_collection_modifyitems(config, items):
         if info is None:
             continue
         module = item.nodeid.split("::")[0]
+        own = {}
         for name in info.names_closure:
-            defs = info.name2fixturedefs.get(name, ())
-            if any(d.scope == "module" and d.baseid == module for d in defs):
-                item.add_marker(pytest.mark.xdist_group(f"{module}::module-fixtures"))
-                break
+            defs = [d for d in info.name2fixturedefs.get(name, ()) if d.scope == "module" and d.baseid == module]
+            if defs:
+                own[name] = defs[-1]
+        if not own:
+            continue
+        below = {a for d in own.values() for a in d.argnames}
+        top = sorted(n for n in own if n not in below) or sorted(own)
+        item.add_marker(pytest.mark.xdist_group(f"{module}::{top[0]}"))

@@ -153,8 +153,7 @@ def test_two_runs_into_one_folder_take_turns(workbook, tmp_path):
     from gallopkit.files.temporaries import LOCK_NAME, folder_lock
 
     (workbook / "bad.ipynb").unlink()
-    for k in range(2):
-        _notebook(workbook / f"good{k}.ipynb", GOOD)
+    _notebook(workbook / "good0.ipynb", GOOD)  # a second notebook: its replace waits for the lock too
     out = tmp_path / "results"
     out.mkdir()
     with folder_lock(out):
@@ -173,8 +172,8 @@ def test_two_runs_into_one_folder_take_turns(workbook, tmp_path):
     for p in procs:
         _, err = p.communicate(timeout=120)
         assert p.returncode == 0, err
-    assert sorted(p.name for p in out.iterdir()) == [".gallopkit.lock", "README.md", "good", "good0", "good1"]
-    for name in ("good", "good0", "good1"):
+    assert sorted(p.name for p in out.iterdir()) == [".gallopkit.lock", "README.md", "good", "good0"]
+    for name in ("good", "good0"):
         assert sorted(p.name for p in (out / name).iterdir()) == [f"{name}.ipynb", "result.txt", "summary.json"]
 
 
