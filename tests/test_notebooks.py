@@ -3,9 +3,8 @@ smoke set, :data:`SMOKE`, where the quick one is expensive).
 
 Every notebook runs once a session (papermill, the project's kernel, a temporary folder; the
 tests of one notebook share an xdist group, so they run on one process) and the tests read
-what it wrote: its artefacts, and the key numbers of its ``summary.json`` and tables. The
-physics behind those numbers is asserted in-process on small cases (tests/test_studies.py and
-the library's own tests); here, that the notebook runs and reports it.
+what it wrote: its artefacts, and the key numbers of its ``summary.json`` and tables. What a
+smoke set leaves out of a run is asserted in process on small cases (tests/test_studies.py).
 Reference numbers and where they come from:
 
 - Fig. 5 critical speeds, the paper (Application section): 70, 80, 73, 85 m/s, within
