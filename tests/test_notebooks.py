@@ -83,15 +83,34 @@ def on_its_notebook(name: str):
     return pytest.mark.xdist_group(f"notebook-{name}")
 
 
+#: Notebooks whose one test run is on another cable (no reference: block, ANOTHER_CABLE): their
+#: paper's numbers are asserted in process (tests/test_studies.py, the Figs. 3 and 4 tests).
+ON_ANOTHER_CABLE = ("fig3_eigenvalues", "fig4_damper_and_coupling")
+
+
+def another_cable_file(folder: Path) -> Path:
+    """The paper's file without its reference: block, for a shorter cable at a lower tension."""
+    text = PAPER.read_text().split("\nreference:")[0]
+    assert "\nreference:" not in text
+    text = (text.replace("name: paper-gjelstrup2012a", "name: another-cable")
+            .replace("length: 215.11", "length: 150.0").replace("tension: 3.69e6", "tension: 2.5e6"))
+    path = folder / "another.yaml"
+    path.write_text(text)
+    return path
+
+
 @pytest.fixture(scope="module")
 def executed(tmp_path_factory):
-    """name -> folder of the notebook's quick run (each notebook runs once)."""
+    """name -> folder of the notebook's quick run (each notebook runs once), on the paper's
+    file or, for :data:`ON_ANOTHER_CABLE`, on another cable."""
     done = {}
 
     def get(name):
         if name not in done:
             out = tmp_path_factory.mktemp(name)
-            pipeline.execute_notebook(NB_DIR / f"{name}.ipynb", out, params_file=PAPER, quick=True,
+            params = another_cable_file(tmp_path_factory.mktemp(f"{name}-params")) if name in ON_ANOTHER_CABLE \
+                else PAPER
+            pipeline.execute_notebook(NB_DIR / f"{name}.ipynb", out, params_file=params, quick=True,
                                       **SMOKE.get(name, {}))
             done[name] = out
         return done[name]
@@ -142,26 +161,30 @@ def test_fig2_damping_and_jump_condition(executed):
 
 
 @on_its_notebook("fig3_eigenvalues")
-def test_fig3_only_the_first_across_wind_mode_gallops(executed):
+def test_fig3_reports_the_system_modes_it_computed(executed):
+    """On another cable (the paper's: tests/test_studies.py, test_fig3_only_the_first_across_wind_mode_gallops)."""
     out = executed("fig3_eigenvalues")
     s = _summary(out)
-    assert s["numbers"]["unstable_system_modes"] == [2]
-    assert s["numbers"]["critical_wind_speed"] == pytest.approx(FIG5["1.i"], rel=FIG5_TOLERANCE)
+    ds = open_dataset(out / "eigenvalues.nc")
     t = read_table(out / "system_modes.csv")
     assert len(t) == 20
+    assert s["numbers"]["critical_wind_speed"] == float(ds.critical_wind_speed.sel(case="1.i"))
+    assert s["numbers"]["unstable_system_modes"] == [int(m) for m in t.system_mode[t.unstable_in_range]]
     assert set(t.plane_at_zero_wind[t.system_mode % 2 == 1]) == {"x"}  # odd: along-wind
     assert set(t.plane_at_zero_wind[t.system_mode % 2 == 0]) == {"y"}
 
 
 @on_its_notebook("fig4_damper_and_coupling")
-def test_fig4_damper_and_coupling(executed):
+def test_fig4_reports_the_speeds_and_slopes_it_computed(executed):
+    """On another cable (the paper's: tests/test_studies.py, test_fig4_damper_and_coupling_of_the_paper)."""
     out = executed("fig4_damper_and_coupling")
     n = _summary(out)["numbers"]
-    assert n["critical_wind_speed"]["1.i"] == pytest.approx(FIG5["1.i"], rel=FIG5_TOLERANCE)
-    assert n["critical_wind_speed"]["1.ii"] >= FIG5["1.ii"]  # "stable up to 80 m/s"
+    table = read_table(out / "critical_speeds.csv")
+    slopes = read_table(out / "slopes_without_damper.csv")
+    speeds = [math.nan if n["critical_wind_speed"][c] is None else n["critical_wind_speed"][c] for c in table.case]
+    np.testing.assert_allclose(speeds, table.critical_wind_speed, rtol=1e-9)  # the CSV keeps 10 digits; NaN: stable
     assert n["critical_wind_speed"]["2.ii"] == 0.0 and n["critical_wind_speed"]["2.iii"] == 0.0
     assert n["slope"]["2.ii"] > n["slope"]["2.iii"] > 0  # 2.ii above 2.iii, both through the origin
-    slopes = read_table(out / "slopes_without_damper.csv")
     assert (slopes.relative_difference.abs() < 1e-9).all()  # closed forms, Eqs. (32)-(40)
     assert (slopes.max_relative_deviation_from_line < 1e-9).all()
 
@@ -174,6 +197,35 @@ def test_fig5_critical_speeds_against_the_paper(executed, case):
     assert t.loc[case, "critical_wind_speed"] == pytest.approx(FIG5[case], rel=FIG5_TOLERANCE)
     assert t.loc[case, "reference"] == FIG5[case]
     assert t.loc[case, "plane"] == "y" and t.loc[case, "structural_mode"] == 1
+
+
+def _digests(folder: Path) -> dict[str, str]:
+    import hashlib
+
+    return {p.name: hashlib.sha256(p.read_bytes()).hexdigest() for p in sorted(folder.iterdir())
+            if p.suffix in (".png", ".pdf", ".nc", ".csv")}
+
+
+@on_its_notebook("fig5_complex_modes")
+def test_cli_run_writes_the_index_and_reproducible_artefacts(executed, tmp_path, capsys):
+    """`gallopkit run` of one notebook: the index, and the same artefact bytes as this module's
+    own run of the notebook (two runs, the same bytes)."""
+    from gallopkit import __version__
+    from gallopkit.cli import main
+
+    a = tmp_path / "a"
+    assert main(["run", "--only", "fig5_complex_modes", "--quick", "--output", str(a)]) == 0
+    assert "[1/1] fig5_complex_modes ... ok" in capsys.readouterr().out
+    da, db = _digests(a / "fig5_complex_modes"), _digests(executed("fig5_complex_modes"))
+    assert set(da) == {"critical_speeds.csv", "eigenvalues.nc", "fig5_complex_modes.pdf", "fig5_complex_modes.png"}
+    assert da == db, "artefacts differ between two runs"
+    index = (a / "README.md").read_text()
+    assert "| 1.i | xy coupled (with damper) | 70.27 | 70 |" in index
+    assert "cable.anchorage_height" in index and "wind.air_density" in index  # the inferred inputs
+    assert "quick mode" in index
+    assert "![fig5_complex_modes: fig5_complex_modes.png](fig5_complex_modes/fig5_complex_modes.png)" in index
+    summary = json.loads((a / "fig5_complex_modes" / "summary.json").read_text())
+    assert summary["gallopkit_version"] == __version__
 
 
 def _coupling_helps_by_hand(cd, cl, dcd, dcl):
@@ -435,17 +487,14 @@ def test_bridge_outputs(executed):
 PAPER_WORDS = ("paper", "70 m/s", "80 m/s", "unstable from", "detrimental", "beneficial")
 
 
-@pytest.mark.parametrize("name", ["fig3_eigenvalues", "fig4_damper_and_coupling", "fig5_complex_modes",
-                                  "aero_coefficients"])
-def test_another_cable_hears_nothing_of_the_paper(tmp_path, name):
-    text = PAPER.read_text().split("\nreference:")[0]
-    assert "\nreference:" not in text
-    text = (text.replace("name: paper-gjelstrup2012a", "name: another-cable")
-            .replace("length: 215.11", "length: 150.0").replace("tension: 3.69e6", "tension: 2.5e6"))
-    params = tmp_path / "another.yaml"
-    params.write_text(text)
-    out = tmp_path / name
-    pipeline.execute_notebook(NB_DIR / f"{name}.ipynb", out, params_file=params, quick=True)
+@pytest.mark.parametrize("name", [pytest.param(n, marks=on_its_notebook(n)) for n in ON_ANOTHER_CABLE]
+                         + ["fig5_complex_modes", "aero_coefficients"])
+def test_another_cable_hears_nothing_of_the_paper(executed, tmp_path, name):
+    if name in ON_ANOTHER_CABLE:
+        out = executed(name)  # these notebooks' one run is on another cable
+    else:
+        out = tmp_path / name
+        pipeline.execute_notebook(NB_DIR / f"{name}.ipynb", out, params_file=another_cable_file(tmp_path), quick=True)
     s = _summary(out)
     assert s["params_name"] == "another-cable" and s["findings"]
     for f in s["findings"]:

@@ -2,9 +2,7 @@
 and byte-reproducible artefacts."""
 from __future__ import annotations
 
-import hashlib
 import io
-import json
 from pathlib import Path
 
 import pytest
@@ -87,28 +85,6 @@ def test_bad_parameter_file_stops_the_run_before_any_notebook(tmp_path, capsys):
 def test_missing_kernel_is_reported(pipeline, workbook, tmp_path):
     with pytest.raises(ValueError, match="kernel 'no-such-kernel' is not installed"):
         pipeline.run(params_file=PAPER, output=tmp_path / "r", notebooks_dir=workbook, kernel_name="no-such-kernel")
-
-
-def _digests(folder: Path) -> dict[str, str]:
-    return {p.name: hashlib.sha256(p.read_bytes()).hexdigest() for p in sorted(folder.iterdir())
-            if p.suffix in (".png", ".pdf", ".nc", ".csv")}
-
-
-def test_cli_run_writes_the_index_and_reproducible_artefacts(tmp_path, capsys):
-    a, b = tmp_path / "a", tmp_path / "b"
-    for out in (a, b):
-        assert main(["run", "--only", "fig5_complex_modes", "--quick", "--output", str(out)]) == 0
-    assert "[1/1] fig5_complex_modes ... ok" in capsys.readouterr().out
-    da, db = _digests(a / "fig5_complex_modes"), _digests(b / "fig5_complex_modes")
-    assert set(da) == {"critical_speeds.csv", "eigenvalues.nc", "fig5_complex_modes.pdf", "fig5_complex_modes.png"}
-    assert da == db, "artefacts differ between two runs"
-    index = (a / "README.md").read_text()
-    assert "| 1.i | xy coupled (with damper) | 70.27 | 70 |" in index
-    assert "cable.anchorage_height" in index and "wind.air_density" in index  # the inferred inputs
-    assert "quick mode" in index
-    assert "![fig5_complex_modes: fig5_complex_modes.png](fig5_complex_modes/fig5_complex_modes.png)" in index
-    summary = json.loads((a / "fig5_complex_modes" / "summary.json").read_text())
-    assert summary["gallopkit_version"] == __version__
 
 
 # ---------------------------------------------------------------------------------------

@@ -159,6 +159,46 @@ def test_findings_of_another_cable_say_nothing_of_the_paper(another_cable, paper
 
 
 # ---------------------------------------------------------------------------------------
+# The paper's Figs. 3 and 4 (the notebooks' test runs are on another cable: test_notebooks)
+#: The paper's critical speeds read off its Fig. 5, to 1 m/s: 1.5 % (as tests/test_notebooks.py).
+PAPER_FIG5 = {"1.i": 70.0, "1.ii": 80.0}
+PAPER_TOLERANCE = 0.015
+
+
+def test_fig3_only_the_first_across_wind_mode_gallops(paper):
+    """The paper's Fig. 3, case 1.i: of the first 20 system modes only system mode 2 (the first
+    across-wind mode) goes unstable, at about 70 m/s; odd system modes are along-wind (x), even
+    ones across-wind (y), as the notebook's table shows them."""
+    from gallopkit import eigenvalues
+
+    ds = eigenvalues(paper, cases=["1.i"], wind_speed=workbook.wind_speeds(paper, True))
+    t = workbook.system_modes_table(ds, "1.i", 20)
+    assert len(t) == 20
+    assert [int(m) for m in t.system_mode[t.unstable_in_range]] == [2]
+    assert float(ds.critical_wind_speed.sel(case="1.i")) == pytest.approx(PAPER_FIG5["1.i"], rel=PAPER_TOLERANCE)
+    assert set(t.plane_at_zero_wind[t.system_mode % 2 == 1]) == {"x"}
+    assert set(t.plane_at_zero_wind[t.system_mode % 2 == 0]) == {"y"}
+
+
+def test_fig4_damper_and_coupling_of_the_paper(paper):
+    """The paper's Fig. 4: with the damper 1.i goes unstable at about 70 m/s and 1.ii is stable
+    up to 80 m/s; without it, 2.ii and 2.iii grow from zero wind on straight lines, 2.ii above
+    2.iii, at the slopes of the closed forms (Eqs. 32-40)."""
+    from gallopkit import eigenvalues
+
+    ds = eigenvalues(paper, cases=list(workbook.FIG4_CASES), wind_speed=workbook.wind_speeds(paper, True))
+    u = {c: float(ds.critical_wind_speed.sel(case=c)) for c in workbook.FIG4_CASES}
+    assert u["1.i"] == pytest.approx(PAPER_FIG5["1.i"], rel=PAPER_TOLERANCE)
+    assert u["1.ii"] >= PAPER_FIG5["1.ii"]
+    assert u["2.ii"] == 0.0 and u["2.iii"] == 0.0
+    slopes = workbook.growth_rate_slopes(paper, ds, cases=("2.ii", "2.iii"))
+    s = dict(zip(slopes.case, slopes.slope_eigenvalues))
+    assert s["2.ii"] > s["2.iii"] > 0
+    assert (slopes.relative_difference.abs() < 1e-9).all()
+    assert (slopes.max_relative_deviation_from_line < 1e-9).all()
+
+
+# ---------------------------------------------------------------------------------------
 # Damper hardware: the re-tuned coefficient (the notebook's test run leaves it out, SMOKE)
 def test_hardware_retuning_is_the_maximum_of_the_real_device(paper):
     """Reference: gallopkit.tuning.maximise on the same device (the c that maximises the damping
