@@ -18,13 +18,6 @@ def paper():
     return gallopkit.load_params(PAPER)
 
 
-#: The test modules that take the longest, longest first (measured: `pytest --durations=0`): they are
-#: collected, and so handed to the processes, first, and the short tests fill in at the end.
-LONGEST_FIRST = ("test_notebooks", "test_docs", "test_benchmarks", "test_studies", "test_interrupt", "test_files",
-                 "test_pipeline", "test_femodes", "test_app", "test_packaging", "test_modes_vs_fe", "test_sweep",
-                 "test_fe")
-
-
 @pytest.hookimpl(tryfirst=True)  # before pytest-xdist's loadgroup reads the groups
 def pytest_collection_modifyitems(config, items):
     """Every expensive fixture computed once a session, whatever the number of processes: a test
@@ -50,5 +43,3 @@ def pytest_collection_modifyitems(config, items):
         below = {a for d in own.values() for a in d.argnames}
         top = sorted(n for n in own if n not in below) or sorted(own)
         item.add_marker(pytest.mark.xdist_group(f"{module}::{top[0]}"))
-    rank = {name: k for k, name in enumerate(LONGEST_FIRST)}
-    items.sort(key=lambda item: rank.get(Path(item.nodeid.split("::")[0]).stem, len(rank)))
