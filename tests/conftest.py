@@ -23,9 +23,10 @@ def pytest_collection_modifyitems(config, items):
     """Every expensive fixture computed once a session, whatever the number of processes: a test
     that uses module-scoped fixtures of its own module runs in the xdist group of the one among
     them that the others do not build on (with ``--dist loadgroup``), unless it names a group
-    itself; so the tests of one expensive fixture share a process, and different fixtures of a
-    module spread over the processes. The module-scoped fixtures of the test modules are the
-    expensive references (FE solves, studies, built wheels)."""
+    itself (of two it uses that are independent, the first by name); so the tests of one
+    expensive fixture share a process, and different fixtures of a module spread over the
+    processes. The module-scoped fixtures of the test modules are the expensive references
+    (FE solves, studies, built wheels)."""
     for item in items:
         if item.get_closest_marker("xdist_group") is not None:
             continue
