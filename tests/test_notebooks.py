@@ -200,10 +200,10 @@ def test_fig5_critical_speeds_against_the_paper(executed, case):
 
 
 def _digests(folder: Path) -> dict[str, str]:
-    import hashlib
+    """SHA-256 of the artefacts (figures, datasets, tables) in `folder`."""
+    from helpers_process import digests
 
-    return {p.name: hashlib.sha256(p.read_bytes()).hexdigest() for p in sorted(folder.iterdir())
-            if p.suffix in (".png", ".pdf", ".nc", ".csv")}
+    return {name: d for name, d in digests(folder).items() if Path(name).suffix in (".png", ".pdf", ".nc", ".csv")}
 
 
 @on_its_notebook("fig5_complex_modes")
