@@ -54,12 +54,8 @@ from bridge_bench import bench_bridge  # noqa: E402
 PAPER = ROOT / "params" / "paper.yaml"
 
 
-#: The sizes of a run: the real one (``make bench``), a shrunk one and the test suite's.
-SIZES = ("full", "quick", "smoke")
-
-
 def pick(size, full, quick, smoke):
-    """The value of a benchmark size for `size` (one of :data:`SIZES`)."""
+    """The value for `size`: "full" (``make bench``), "quick" (shrunk) or "smoke" (the test suite's)."""
     return {"full": full, "quick": quick, "smoke": smoke}[size]
 
 
