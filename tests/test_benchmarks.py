@@ -62,3 +62,15 @@ def test_benchmark_quick_json():
     ba = res["bases"]  # the batched bases of a design-map chunk against one point at a time
     assert ba["labels_identical"] and ba["max_relative_difference"] <= 1e-9 and ba["points"] == 3
     assert math.isfinite(ba["bases_pointwise_over_batched"]) and math.isfinite(ba["point_in_eigvals_batched"])
+
+
+def test_before_after_refuses_unknown_figure(capsys):
+    """The issue-24 comparison driver names the bad option and what is allowed, exit 2, before any checkout."""
+    sys.path.insert(0, str(ROOT / "benchmarks"))
+    try:
+        import before_after
+    finally:
+        sys.path.pop(0)
+    assert before_after.main(["--figures", "chunk,nope"]) == 2
+    err = capsys.readouterr().err.strip()
+    assert len(err.splitlines()) == 1 and "'chunk,nope'" in err and "allowed are chunk, stay, bridge, map100" in err
