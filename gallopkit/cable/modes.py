@@ -246,6 +246,8 @@ class RootCarry(Carry):
     def __init__(self):
         super().__init__()
         self.memo: dict = {}  # other pure results keyed by their inputs (damper_modes)
+        self.at: dict = {}  # the coefficient eta of each entry of ``last``
+        self.followed = 0  # solves continued from the last roots (the warm Newton refused)
 
     def roots(self, a, eta, m, escape):
         exact = (a, eta, m, escape)
@@ -254,16 +256,22 @@ class RootCarry(Carry):
             theta, gamma = self.same[exact]
             return theta.copy(), gamma
         side = (a, m, escape, eta > 2.0)
-        theta = None
+        theta = got = None
         if side in self.last:
             theta = _warm_roots(self.last[side], a, eta, escape)
-        if theta is None:
+            if theta is None:
+                got = _followed_roots(self.last[side], self.at[side], a, eta, m, escape)
+        if got is not None:
+            theta, gamma = got
+            self.followed += 1
+        elif theta is None:
             theta, gamma = _roots(a, eta, m, escape)
             self.cold += 1
         else:
             gamma = non_oscillatory_wavenumber(a, eta) if eta > 2.0 else None
             self.warm += 1
         self.last[side] = theta.copy()
+        self.at[side] = eta
         self.remember(self.same, exact, (theta.copy(), gamma))
         return theta, gamma
 
@@ -280,11 +288,13 @@ def carry_roots():
 
     A warm start is kept only if every root converged, none moved by more than
     :data:`CARRY_MOVE` of its distance to the nearest other root, the roots are distinct,
-    none left the band's escape radius and no two form a close pair; otherwise the full
-    continuation answers. The state lives in a :mod:`contextvars` variable, so it is per
+    none left the band's escape radius and no two form a close pair; otherwise the roots are
+    continued from those of the previous call to this eta (:func:`_followed_roots`: the
+    continuation's own acceptance rules, the same audits after it), and only where that
+    is refused the full continuation from eta = 0 answers. The state lives in a :mod:`contextvars` variable, so it is per
     task (thread, asyncio task) and the results depend only on the sequence of calls made
     inside the block. Nested blocks start afresh. Yields the :class:`RootCarry` (its
-    ``warm``, ``cold`` and ``reused`` counts).
+    ``warm``, ``followed``, ``cold`` and ``reused`` counts).
 
     Examples
     --------
@@ -346,6 +356,41 @@ def _warm_many(prevs, a, eta, escape) -> list:
             continue
         out[k] = th
     return out
+
+
+#: The continuation of one point's carried roots (:func:`_followed_roots`): :data:`STEPPING`,
+#: with a step's reach scaled to the branch's own distance to its nearest neighbour. STEPPING's
+#: bound of 0.5 on a step is for the taut string's spacing pi; ``spacing = jump / pi`` keeps that
+#: ratio where the roots lie further apart, and is never below 0.5.
+FOLLOW_STEPPING = replace(STEPPING, spacing=STEPPING.jump / np.pi)
+
+
+def _followed_roots(prev, eta0, a, eta, m, escape):
+    """The roots at `eta` continued from `prev`, every branch's root at `eta0` on the same side
+    of eta = 2 (:func:`_follow_many` from p(eta0) to p(eta) on the arc of the coefficient, or
+    of s = 1/eta above 2, with the continuation's acceptance rules, so a branch cannot jump
+    onto a neighbour), then :func:`_finish` as after the continuation from eta = 0 (polish,
+    frequency order, close pairs, distinctness); (theta, gamma L), or None where the
+    continuation from eta = 0 must answer: fewer than the m branches carried (one left the
+    escape radius), a close pair among them, a carried root that is not a root at `eta0` (a
+    Newton step above 1e-9 relative), or a branch that left, stalled or failed an audit."""
+    if prev.size != m or (eta0 > 2.0) != (eta > 2.0) or eta0 == 0.0 or (np.abs(np.diff(prev)) < PAIR_GAP).any():
+        return None
+    form = "s" if eta > 2.0 else "eta"
+    p0, p1 = (1.0 / eta0, 1.0 / eta) if eta > 2.0 else (eta0, eta)
+    fn = FrequencyEquations(form)
+    with np.errstate(all="ignore"):
+        f, df = fn.evaluate(prev, np.column_stack([np.full(m, p0), np.full(m, a)]).astype(complex))
+        if not (np.abs(f / df) <= 1e-9 * np.maximum(1.0, np.abs(prev))).all():
+            return None
+    got = _follow_many(prev, np.array([p0]), np.array([p1]), np.array([a]), form, np.array([eta]), escape, m,
+                       FOLLOW_STEPPING)[0]
+    if isinstance(got, Exception) or got[0].size != m:
+        return None
+    try:
+        return _finish(got[0], got[1], a, eta)
+    except RootFindingError:
+        return None
 
 
 #: Points a chain of the warm start along a grid (:func:`_roots_grid`): its first is solved
@@ -461,7 +506,7 @@ def _finish(theta, merged, a, eta):
     return theta, gamma
 
 
-def _follow_many(theta0, p0, p1, a, form, eta, escape, m) -> list:
+def _follow_many(theta0, p0, p1, a, form, eta, escape, m, stepping=STEPPING) -> list:
     """Continue the roots of many points at once (m branches each, flat in `theta0`) from
     p0 to p1 on the complex arc of each point's coefficient (form 'eta': F(theta; eta = p);
     form 's': G(theta; s = p), s = 1/eta; the kernel's
@@ -475,7 +520,7 @@ def _follow_many(theta0, p0, p1, a, form, eta, escape, m) -> list:
     roots (near eta = 2 a family of roots runs off to Im theta -> infinity).
     """
     path = BranchArcs(np.repeat(p0, m), np.repeat(p1, m), np.repeat(a, m)[:, None])
-    theta, reached, escaped, stalled = continuation(FrequencyEquations(form), theta0, path, STEPPING, escape)
+    theta, reached, escaped, stalled = continuation(FrequencyEquations(form), theta0, path, stepping, escape)
     out = []
     for k in range(a.size):
         sl = slice(k * m, (k + 1) * m)

@@ -1,0 +1,31 @@
+"""The carried exact roots (gallopkit.cable.modes.carry_roots) where the warm Newton is refused:
+continued from the roots before, the same branches as the continuation from eta = 0."""
+import math
+
+import numpy as np
+import pytest
+
+import gallopkit.cable.modes as gm
+from gallopkit.cable.modes import band_wavenumbers, carry_roots, exact_wavenumbers
+
+#: Roots polished to rounding either way (measured at most 3e-15 relative).
+SAME_ROOTS = 1e-12
+
+
+@pytest.mark.parametrize("a", [0.01, 1 / 3, 0.97])
+def test_roots_continued_from_the_last_point_are_the_cold_roots(monkeypatch, a):
+    """Every warm Newton refused (CARRY_MOVE 0), so each point after the first on its side of
+    eta = 2 is continued from the one before: near either end, at the d/L = 1/3 of the branch
+    point at eta = sqrt 3 (either side of it), next to eta = 2 from both sides, and far above it.
+    Same roots in the same (frequency) order, the same non-oscillatory root."""
+    monkeypatch.setattr(gm, "CARRY_MOVE", 0.0)
+    etas = [0.3, 1.2, math.sqrt(3) - 1e-3, math.sqrt(3) + 1e-3, 1.99, 2.01, 2.5, 8.0, 40.0]
+    for fn in (band_wavenumbers, exact_wavenumbers):
+        cold = [fn(a, e, 10) for e in etas]
+        with carry_roots() as carry:
+            got = [fn(a, e, 10) for e in etas]
+        assert carry.warm == 0 and carry.followed >= 4, "the continuation from the last roots answered"
+        for c, w in zip(cold, got):
+            assert c[0].shape == w[0].shape
+            assert np.abs(c[0] - w[0]).max() <= SAME_ROOTS * np.abs(c[0]).max()
+            assert (c[1] is None and w[1] is None) or c[1] == pytest.approx(w[1], rel=SAME_ROOTS)
