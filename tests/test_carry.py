@@ -29,3 +29,21 @@ def test_roots_continued_from_the_last_point_are_the_cold_roots(monkeypatch, a):
             assert c[0].shape == w[0].shape
             assert np.abs(c[0] - w[0]).max() <= SAME_ROOTS * np.abs(c[0]).max()
             assert (c[1] is None and w[1] is None) or c[1] == pytest.approx(w[1], rel=SAME_ROOTS)
+
+
+def test_the_band_inside_a_carry_is_taken_from_the_larger_band_and_solved_once():
+    """N = 10 then 12 (the buffered search's order) at each coefficient: one root solve a point,
+    the band of 10 that of the cold band_wavenumbers; the hint follows the largest N asked."""
+    etas = [0.5, 0.6, 3.0]
+    cold = [band_wavenumbers(0.05, e, 10) for e in etas]
+    with carry_roots() as carry:
+        got = []
+        for e in etas:
+            got.append(band_wavenumbers(0.05, e, 10))
+            band_wavenumbers(0.05, e, 12)
+        assert carry.bands == {0.05: 12}
+        assert carry.warm + carry.followed + carry.cold == len(etas) and carry.reused == len(etas)
+    for c, w in zip(cold, got):
+        assert c[0].shape == w[0].shape and np.abs(c[0] - w[0]).max() <= SAME_ROOTS * np.abs(c[0]).max()
+        assert c[2] == pytest.approx(w[2], rel=SAME_ROOTS)
+        assert (c[1] is None and w[1] is None) or c[1] == pytest.approx(w[1], rel=SAME_ROOTS)

@@ -179,12 +179,12 @@ def test_warm_roots_equal_cold_roots_across_eta_2(a):
 
 
 def test_a_far_guess_falls_back_to_the_continuation():
-    """Newton from eta = 0.05 to 1.95 is refused; the roots are continued from 0.05 instead."""
+    """Newton from eta = 0.05 to 1.9 is refused; the roots are continued from 0.05 instead."""
     with carry_roots() as carry:
         band_wavenumbers(0.08, 0.05, 10)
-        far = band_wavenumbers(0.08, 1.95, 10)
+        far = band_wavenumbers(0.08, 1.9, 10)
     assert (carry.cold, carry.warm, carry.followed) == (1, 0, 1)
-    cold = band_wavenumbers(0.08, 1.95, 10)[0]
+    cold = band_wavenumbers(0.08, 1.9, 10)[0]
     assert np.abs(far[0] - cold).max() <= SAME_ROOTS * np.abs(cold).max()
 
 

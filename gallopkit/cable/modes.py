@@ -103,7 +103,23 @@ def band_wavenumbers(a: float, eta: float, n_modes: int):
     edge : float
         The band edge in :math:`|\theta|`.
     """
+    carry = _CARRY.get()
+    if carry is not None:  # inside carry_roots(): taken from the largest band prepared at this d/L
+        top = max(carry.bands.get(float(a), n_modes + CARRY_BAND_BUFFER), n_modes)
+        carry.bands[float(a)] = top
+        band = band_wavenumbers_many([a], [eta], top)[0] if top > n_modes else None
+        if band is not None and not isinstance(band, RootFindingError):  # else N's own answer
+            return _band(band[0], band[1], n_modes, np.inf)
     return _one(band_wavenumbers_many([a], [eta], n_modes)[0])
+
+
+#: Inside :func:`carry_roots`, the band of N modes is taken from the band of the largest N'
+#: asked at the same d/L so far, at least N + CARRY_BAND_BUFFER: the buffered search asks each
+#: point for N and then N + 2 modes a plane (docs/theory.md (T11)), and one root solve answers
+#: both (each root is followed on its own path, so the N smallest in modulus of the larger band
+#: are the band of N, as :func:`damper_modes_many` takes them). Where the larger band is refused,
+#: the band of N is solved on its own.
+CARRY_BAND_BUFFER = 2
 
 
 def _one(result):
@@ -248,6 +264,7 @@ class RootCarry(Carry):
         self.memo: dict = {}  # other pure results keyed by their inputs (damper_modes)
         self.at: dict = {}  # the coefficient eta of each entry of ``last``
         self.followed = 0  # solves continued from the last roots (the warm Newton refused)
+        self.bands: dict = {}  # the largest band (N) prepared at each d/L (band_wavenumbers)
 
     def roots(self, a, eta, m, escape):
         exact = (a, eta, m, escape)
