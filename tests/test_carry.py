@@ -47,3 +47,24 @@ def test_the_band_inside_a_carry_is_taken_from_the_larger_band_and_solved_once()
         assert c[0].shape == w[0].shape and np.abs(c[0] - w[0]).max() <= SAME_ROOTS * np.abs(c[0]).max()
         assert c[2] == pytest.approx(w[2], rel=SAME_ROOTS)
         assert (c[1] is None and w[1] is None) or c[1] == pytest.approx(w[1], rel=SAME_ROOTS)
+
+
+def test_critical_speeds_with_every_carried_root_continued_are_the_cold_ones(monkeypatch):
+    """A small design map (two positions near the end, coefficients over two decades, across
+    eta = 2) with the warm Newton refused everywhere: the critical speeds through the carried
+    continuation and the shared N + 2 band are the cold ones (1e-9), labels identical."""
+    import gallopkit
+    from gallopkit.workbook.studies.common import with_damper
+    from conftest import PAPER
+
+    base = gallopkit.load_params(PAPER, ["analysis.modal_method=exact", "analysis.n_modes=4",
+                                         "cable.structural_damping_ratio=0.001"])
+    pts = [with_damper(base, position=a, coefficient=c) for a in (0.015, 0.06) for c in (2e4, 3e4, 1e5, 1e6)]
+    cold = gallopkit.critical_wind_speeds(pts, "1.i")
+    monkeypatch.setattr(gm, "CARRY_MOVE", 0.0)
+    with carry_roots() as carry:
+        got = gallopkit.critical_wind_speeds(pts, "1.i")
+    assert carry.warm == 0 and carry.followed >= 2 and carry.reused >= len(pts)
+    for c, w in zip(cold, got):
+        assert (c.system_mode, c.structural_mode, c.plane) == (w.system_mode, w.structural_mode, w.plane)
+        assert w.speed == pytest.approx(c.speed, rel=1e-9)
