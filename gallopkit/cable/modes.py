@@ -384,7 +384,7 @@ FOLLOW_STEPPING = replace(STEPPING, spacing=STEPPING.jump / np.pi)
 
 def _followed_roots(prev, eta0, a, eta, m, escape):
     """The roots at `eta` continued from `prev`, every branch's root at `eta0` on the same side
-    of eta = 2 (:func:`_follow_many` from p(eta0) to p(eta) on the arc of the coefficient, or
+    of eta = 2 (docs/theory.md, "Carrying roots along a grid"; :func:`_follow_many` from p(eta0) to p(eta) on the arc of the coefficient, or
     of s = 1/eta above 2, with the continuation's acceptance rules, so a branch cannot jump
     onto a neighbour), then :func:`_finish` as after the continuation from eta = 0 (polish,
     frequency order, close pairs, distinctness); (theta, gamma L), or None where the
