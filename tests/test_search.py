@@ -234,3 +234,21 @@ def test_carried_critical_speeds_equal_cold_ones_over_a_coefficient_sweep():
     assert carry.warm >= 4
     for c, w in zip(cold, warm):
         assert _labels(c) == _labels(w) and w.speed == pytest.approx(c.speed, rel=1e-11)
+
+
+def test_the_search_tracker_answers_as_track_and_never_with_a_stale_pair():
+    """gallopkit.galloping.search._Tracker, the per-search memo of track: its permutations are
+    track's for every pair asked (the memo only answers a pair of the very same arrays)."""
+    rng = np.random.default_rng(3)
+    n = 12
+    a = rng.standard_normal((n, n)) + 1j * rng.standard_normal((n, n))
+    perm = rng.permutation(n)
+    b = a[:, perm] + 1e-3 * rng.standard_normal((n, n))
+    t = gs._Tracker()
+    first = t(a, b)
+    np.testing.assert_array_equal(first, gs.track(a, b))
+    np.testing.assert_array_equal(a[:, perm][:, first], a)  # column first[i] of b continues column i of a
+    assert t(a, b) is first  # asked again: the memo
+    c = b[:, ::-1].copy()  # another array: its own answer
+    np.testing.assert_array_equal(t(a, c), gs.track(a, c))
+    assert not np.array_equal(t(a, c), first)

@@ -56,13 +56,50 @@ def zero_wind_match(system: GallopingSystem, lam: np.ndarray, V: np.ndarray) -> 
 
 def track(V_prev: np.ndarray, V_new: np.ndarray) -> np.ndarray:
     """Permutation p so that column p[i] of V_new continues column i of V_prev (eigenvector overlap)."""
+    return _assign(_unit(V_prev), _unit(V_new))
+
+
+def _unit(V: np.ndarray) -> np.ndarray:
+    """The columns of V scaled to unit norm (what :func:`track` compares)."""
+    return V / np.linalg.norm(V, axis=0)
+
+
+def _assign(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """:func:`track` of the unit columns a, b."""
     from scipy.optimize import linear_sum_assignment
 
-    a = V_prev / np.linalg.norm(V_prev, axis=0)
-    b = V_new / np.linalg.norm(V_new, axis=0)
     overlap = np.abs(a.conj().T @ b)
     _, cols = linear_sum_assignment(-overlap)
     return cols
+
+
+class _Tracker:
+    """:func:`track` for one search, remembering its answers: the search asks for the same pair
+    of eigenvector sets more than once (a march step's hump test and its branch numbers; the
+    Newton's branch check, its Hermite test and the labels at one onset), and scales each
+    set to unit columns once. The same arithmetic as :func:`track`, so the same permutations."""
+
+    def __init__(self):
+        self._units: dict = {}  # id(V) -> (V, unit columns); V kept so that its id is not reused
+        self._pairs: dict = {}  # (id(V_prev), id(V_new)) -> (V_prev, V_new, permutation)
+
+    def unit(self, V: np.ndarray) -> np.ndarray:
+        hit = self._units.get(id(V))
+        if hit is not None and hit[0] is V:
+            return hit[1]
+        u = _unit(V)
+        self._units[id(V)] = (V, u)
+        return u
+
+    def __call__(self, V_prev: np.ndarray, V_new: np.ndarray) -> np.ndarray:
+        key = (id(V_prev), id(V_new))
+        hit = self._pairs.get(key)
+        if hit is not None and hit[0] is V_prev and hit[1] is V_new:
+            return hit[2]
+        cols = _assign(self.unit(V_prev), self.unit(V_new))
+        cols.flags.writeable = False  # handed out more than once
+        self._pairs[key] = (V_prev, V_new, cols)
+        return cols
 
 
 #: Modes a plane added beyond the band per step of the buffer (docs/theory.md (T11)).
@@ -111,6 +148,7 @@ class _Search:
     evals: int = 0
     newton: int = 0
     confirmed: dict = field(default_factory=dict)
+    track: _Tracker = field(default_factory=_Tracker)
 
     def __post_init__(self):
         sysm = self.sysm
@@ -222,9 +260,9 @@ def evaluate_steps(st: _Search, U):
     return Sample(U, growth, slope, mask, (lam, V))
 
 
-def _match(a, b):
+def _match(a, b, tracker=track):
     """Branches of sample `a` matched to those of `b` by eigenvector overlap."""
-    return np.arange(a.growth.size), track(a.state[1], b.state[1])
+    return np.arange(a.growth.size), tracker(a.state[1], b.state[1])
 
 
 def _largest_growth(st: _Search, u) -> float:
@@ -272,7 +310,7 @@ def refine_steps(st: _Search, lower, upper, start=None):
     else:
         hi = upper.speed
         lam_f, V_f = upper.state
-        j_l = track(V_f, lower.state[1])  # entry j of `upper` continues entry j_l[j] of `lower`
+        j_l = st.track(V_f, lower.state[1])  # entry j of `upper` continues entry j_l[j] of `lower`
         rising = np.flatnonzero(upper.growth > 0.0)
         # the branch whose Hermite interpolant crosses first (H3); of a conjugate pair, Im >= 0
         cross = hermite_crossing(lo, lower.growth[j_l[rising]], lower.slope[j_l[rising]], hi,
@@ -302,9 +340,9 @@ def refine_steps(st: _Search, lower, upper, start=None):
     if inside is not None and not inside[i_c]:  # the crossing is not the band's
         return None
     if start is not None:  # the warm start's branch is the smaller basis's: the same eigenvector
-        if track(v0[:, None], V_c)[0] != i_c:
+        if st.track(v0[:, None], V_c)[0] != i_c:
             return None
-    elif track(V_f, V_c)[j] != i_c:  # Newton followed another branch than the one that crossed
+    elif st.track(V_f, V_c)[j] != i_c:  # Newton followed another branch than the one that crossed
         return None
     # (H4) no branch rises above zero between lo and Uc (Hermite, as the march), and the
     # one at zero crosses upward there
@@ -313,7 +351,7 @@ def refine_steps(st: _Search, lower, upper, start=None):
         return None
     if inside is not None:
         sl_c = np.where(inside, sl_c, 0.0)
-    p_l = track(lower.state[1], V_c)
+    p_l = st.track(lower.state[1], V_c)
     end = np.minimum(grow_c[p_l], 0.0)
     if hermite_hump(lo, lower.growth, lower.slope, Uc, end, sl_c[p_l]):
         return None
@@ -377,7 +415,7 @@ def search_system_steps(limits: SearchLimits, case: str, sysm: GallopingSystem, 
             keep["warm"] = res is not None
     if res is None:
         res = yield from search_steps(
-            lambda U: evaluate_steps(st, U), _match, stop, rtol=rtol, min_step=1e-6 * stop, max_step=st.max_step,
+            lambda U: evaluate_steps(st, U), lambda a, b: _match(a, b, st.track), stop, rtol=rtol, min_step=1e-6 * stop, max_step=st.max_step,
             hump_floor=1e-3 * stop, growth=lambda u: _largest_growth(st, u), starts=(u0,),
             own_refine=(lambda lower, upper: refine_steps(st, lower, upper)) if st.hopf else None)
     if res.speed is None:
@@ -388,7 +426,7 @@ def search_system_steps(limits: SearchLimits, case: str, sysm: GallopingSystem, 
     else:
         lam_c, V_c = yield ("eig", sysm, Uc)
         st.evals += 1
-    perm = track(res.upper.state[1], V_c)  # lam_c[perm[j]] continues entry j of the bracket's upper end
+    perm = st.track(res.upper.state[1], V_c)  # lam_c[perm[j]] continues entry j of the bracket's upper end
     branch = np.empty(sysm.size, int)
     branch[perm] = res.upper.branch
     i = _least_stable(lam_c, _band_growth(st, lam_c, V_c)[1])
