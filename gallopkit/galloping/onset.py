@@ -40,6 +40,17 @@ __all__ = ["Sample", "Onset", "search", "search_steps", "plain", "predict_crossi
 _GRID = np.linspace(0.0, 1.0, 17)  # points at which an interpolant is tested for a hump
 
 
+def _hermite_basis(t: np.ndarray) -> tuple[np.ndarray, ...]:
+    """The cubic Hermite basis at the points t (column): of r0, h s0, r1 and h s1."""
+    return (2 * t**3 - 3 * t**2 + 1, t**3 - 2 * t**2 + t, -2 * t**3 + 3 * t**2, t**3 - t**2)
+
+
+_HUMP_BASIS = _hermite_basis(_GRID[:, None])  # fixed: computed once, not at every test
+_CROSSING_POINTS = 65
+_CROSSING_T = np.linspace(0.0, 1.0, _CROSSING_POINTS)[:, None]
+_CROSSING_BASIS = _hermite_basis(_CROSSING_T)
+
+
 @dataclass
 class Sample:
     """The eigen-solution of a solver at one wind speed, as the search sees it.
@@ -105,10 +116,9 @@ def predict_crossing(growth: np.ndarray, slope: np.ndarray, mask: np.ndarray | N
 def hermite_hump(u0: float, r0, s0, u1: float, r1, s1) -> bool:
     """True if the cubic Hermite interpolant (values r, slopes s at u0 and u1) of any branch
     exceeds 0 on [u0, u1]."""
-    t = _GRID[:, None]
+    b0, b1, b2, b3 = _HUMP_BASIS
     h = u1 - u0
-    p = ((2 * t**3 - 3 * t**2 + 1) * r0 + (t**3 - 2 * t**2 + t) * h * s0
-         + (-2 * t**3 + 3 * t**2) * r1 + (t**3 - t**2) * h * s1)
+    p = b0 * r0 + b1 * h * s0 + b2 * r1 + b3 * h * s1
     return bool(p.max() > 0.0)
 
 
@@ -116,11 +126,14 @@ def hermite_crossing(u0: float, r0, s0, u1: float, r1, s1, points: int = 65) -> 
     """Where the cubic Hermite interpolant (values r, slopes s at u0 and u1) of each branch
     first rises through zero on (u0, u1] [m/s], linear between `points` samples; NaN for a
     branch that does not."""
-    t = np.linspace(0.0, 1.0, points)[:, None]
+    if points == _CROSSING_POINTS:
+        t, (b0, b1, b2, b3) = _CROSSING_T, _CROSSING_BASIS
+    else:
+        t = np.linspace(0.0, 1.0, points)[:, None]
+        b0, b1, b2, b3 = _hermite_basis(t)
     h = u1 - u0
     r0, s0, r1, s1 = (np.atleast_1d(np.asarray(x, float)) for x in (r0, s0, r1, s1))
-    p = ((2 * t**3 - 3 * t**2 + 1) * r0 + (t**3 - 2 * t**2 + t) * h * s0
-         + (-2 * t**3 + 3 * t**2) * r1 + (t**3 - t**2) * h * s1)
+    p = b0 * r0 + b1 * h * s0 + b2 * r1 + b3 * h * s1
     up = (p[:-1] <= 0.0) & (p[1:] > 0.0)
     out = np.full(r0.size, np.nan)
     for k in np.flatnonzero(up.any(axis=0)):
