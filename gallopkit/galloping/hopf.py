@@ -81,18 +81,28 @@ def hopf_steps(system: GallopingSystem, speed: float, frequency: float, vector: 
     c = v / np.vdot(v, v)  # c^H v0 = 1
     U, om = float(speed), float(frequency)
     K = np.zeros((2 * n + 2, 2 * n + 2))
+    # the border rows [c^H, 0, 0] (real form) are the same at every step
+    ch = c.conj()
+    K[2 * n, :n], K[2 * n, n:2 * n] = ch.real, -ch.imag
+    K[2 * n + 1, :n], K[2 * n + 1, n:2 * n] = ch.imag, ch.real
     eye = np.eye(n)
     pencil = system.linear  # (H2'): (J + U A - i w (I + U B)) v = 0, no solve for S
     if pencil:
         J0 = system.J if system.J is not None else np.diag(system.Lambda).astype(complex)
-        A = system.A
-        B = system.B if system.B is not None else np.zeros((n, n), complex)
+        A = system.A if system.A.any() else None  # the derivative form (T5): A = 0
+        B = system.B if system.B is not None and system.B.any() else None  # the velocity form (25): B = 0
     for it in range(1, max_iter + 1):
-        if pencil:
-            Mx = eye + U * B
-            M = J0 + U * A - 1j * om * Mx
-            g = (A - 1j * om * B) @ v  # dF/dU
-            h = -1j * (Mx @ v)  # dF/dw
+        if pencil:  # the terms of a zero A or B left out: the same numbers as with them
+            M = J0 if A is None else J0 + U * A
+            if B is None:
+                M = M - 1j * om * eye
+                g = A @ v if A is not None else np.zeros(n, complex)  # dF/dU
+                h = -1j * v  # dF/dw
+            else:
+                Mx = eye + U * B
+                M = M - 1j * om * Mx
+                g = (-1j * om * B if A is None else A - 1j * om * B) @ v
+                h = -1j * (Mx @ v)
         else:
             S, dS = system.derivative(U)
             M = S - 1j * om * eye
@@ -105,10 +115,6 @@ def hopf_steps(system: GallopingSystem, speed: float, frequency: float, vector: 
         K[n:2 * n, :n], K[n:2 * n, n:2 * n] = M.imag, M.real
         K[:n, 2 * n], K[n:2 * n, 2 * n] = g.real, g.imag
         K[:n, 2 * n + 1], K[n:2 * n, 2 * n + 1] = h.real, h.imag
-        ch = c.conj()
-        K[2 * n, :n], K[2 * n, n:2 * n] = ch.real, -ch.imag
-        K[2 * n + 1, :n], K[2 * n + 1, n:2 * n] = ch.imag, ch.real
-        K[2 * n:, 2 * n:] = 0.0
         rhs = -np.concatenate([r.real, r.imag, [r2.real, r2.imag]])
         d = yield ("solve", K, rhs)
         if d is None or not np.isfinite(d).all():
