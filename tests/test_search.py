@@ -252,3 +252,18 @@ def test_the_search_tracker_answers_as_track_and_never_with_a_stale_pair():
     c = b[:, ::-1].copy()  # another array: its own answer
     np.testing.assert_array_equal(t(a, c), gs.track(a, c))
     assert not np.array_equal(t(a, c), first)
+
+
+def test_the_hermite_tests_reproduce_a_cubic():
+    """hermite_hump and hermite_crossing (gallopkit.galloping.onset) against closed forms: the
+    cubic Hermite interpolant of a cubic is the cubic itself."""
+    from gallopkit.galloping.onset import hermite_crossing, hermite_hump
+
+    # r(u) = 0.01 - (u - 1.5)^2 on [1, 2]: a hump of 0.01 at u = 1.5 between negative ends
+    assert hermite_hump(1.0, -0.24, 1.0, 2.0, -0.24, -1.0)
+    assert not hermite_hump(1.0, -0.26, 1.0, 2.0, -0.26, -1.0)  # r - 0.02: peaks at -0.01
+    # r(u) = u^3 - 1/2 on [0, 1] rises through zero at 2^(-1/3); linear between the points
+    for points in (65, 1001):
+        cross = hermite_crossing(0.0, [-0.5, -1.0], [0.0, 0.0], 1.0, [0.5, -1.0], [3.0, 0.0], points=points)
+        assert cross[0] == pytest.approx(2 ** (-1 / 3), abs=2.0 / points**2)
+        assert np.isnan(cross[1])  # a branch that stays at -1
