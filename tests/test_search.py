@@ -267,3 +267,23 @@ def test_the_hermite_tests_reproduce_a_cubic():
         cross = hermite_crossing(0.0, [-0.5, -1.0], [0.0, 0.0], 1.0, [0.5, -1.0], [3.0, 0.0], points=points)
         assert cross[0] == pytest.approx(2 ** (-1 / 3), abs=2.0 / points**2)
         assert np.isnan(cross[1])  # a branch that stays at -1
+
+
+def test_the_zero_wind_numbering_is_kept_per_basis_and_equals_a_fresh_one(monkeypatch):
+    """gallopkit.galloping.search._numbering, kept for the next system of the same basis (two
+    yaws share the zero-wind eigenvalues): the next search reads the kept arrays, which equal
+    those computed afresh; another band is another entry; the memo stays bounded."""
+    monkeypatch.setattr(gs, "_NUMBERING", {})
+    paper = gallopkit.load_params(PAPER, EXACT)
+    limits = gs.SearchLimits.of(paper)
+    s90 = assemble(paper, "full")
+    s60 = assemble(gallopkit.load_params(PAPER, [*EXACT, "wind.yaw=60"]), "full")
+    first = gs._Search(limits, "full", s90, True, 8)
+    again = gs._Search(limits, "full", s60, True, 8)
+    assert again.number_of is first.number_of and len(gs._NUMBERING) == 1
+    for kept, fresh in zip((again.in_band, again.number_of, again.undamped), gs._numbering(s60, 8)):
+        np.testing.assert_array_equal(kept, fresh)
+    assert gs._Search(limits, "full", s60, True, None).in_band is not first.in_band and len(gs._NUMBERING) == 2
+    for k in range(gs._MEMO_SIZE + 5):
+        gs._memo(gs._NUMBERING, k, lambda: None)
+    assert len(gs._NUMBERING) == gs._MEMO_SIZE

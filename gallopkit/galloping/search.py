@@ -152,15 +152,49 @@ class _Search:
 
     def __post_init__(self):
         sysm = self.sysm
-        self.in_band = np.ones(sysm.size, bool) if self.band is None else band_coordinates(sysm, self.band)
-        order0 = zero_wind_order(sysm.Lambda)
-        order0 = np.concatenate([order0[self.in_band[order0]], order0[~self.in_band[order0]]])  # the band first
-        self.number_of = np.empty(sysm.size, int)
-        self.number_of[order0] = np.arange(1, sysm.size + 1)  # coordinate index -> system mode number at U=0
         self.lam0 = sysm.Lambda
-        # undamped coordinates (Re lambda = 0) at U = 0
-        self.undamped = (np.abs(self.lam0.real) <= 1e-12 * np.abs(self.lam0)) & self.in_band
+        key = (_key(sysm.Lambda), _key(sysm.coords.plane), self.band)
+        self.in_band, self.number_of, self.undamped = _memo(_NUMBERING, key, lambda: _numbering(sysm, self.band))
         self.max_step = self.limits.stop / 4.0
+
+
+#: What the search derives from a basis's zero-wind eigenvalues and planes alone, kept for the
+#: next system of the same basis (a stay's yaws and coefficients share their bases): a few
+#: entries, keyed by the numbers themselves.
+_NUMBERING: dict = {}
+_COORDINATE_MAPS: dict = {}
+_MEMO_SIZE = 64
+
+
+def _key(x: np.ndarray) -> tuple:
+    """An array's numbers as a dictionary key (its kind, shape and bytes)."""
+    return x.dtype.str, x.shape, x.tobytes()
+
+
+def _memo(cache: dict, key, compute):
+    """cache[key], computed by `compute()` the first time; the oldest entry goes beyond _MEMO_SIZE."""
+    hit = cache.get(key)
+    if hit is None:
+        hit = cache[key] = compute()
+        if len(cache) > _MEMO_SIZE:
+            del cache[next(iter(cache))]
+    return hit
+
+
+def _numbering(sysm: GallopingSystem, band: int | None):
+    """The band's coordinates (T11), the system mode number of each coordinate at U = 0 (the band
+    first, each part in :func:`zero_wind_order`) and the band's undamped coordinates (Re lambda = 0
+    at U = 0); read-only (shared by the searches of one basis)."""
+    in_band = np.ones(sysm.size, bool) if band is None else band_coordinates(sysm, band)
+    order0 = zero_wind_order(sysm.Lambda)
+    order0 = np.concatenate([order0[in_band[order0]], order0[~in_band[order0]]])  # the band first
+    number_of = np.empty(sysm.size, int)
+    number_of[order0] = np.arange(1, sysm.size + 1)  # coordinate index -> system mode number at U=0
+    lam0 = sysm.Lambda
+    undamped = (np.abs(lam0.real) <= 1e-12 * np.abs(lam0)) & in_band
+    for a in (in_band, number_of, undamped):
+        a.flags.writeable = False
+    return in_band, number_of, undamped
 
 
 def _describe(st: _Search, U, lam, V, i, label) -> CriticalSpeed:
@@ -482,7 +516,10 @@ def warm_start(st: _Search, warm: OnsetPoint) -> tuple[Onset | None, int | None]
     first Newton. Returns (the onset, its coordinate in the larger basis), or (None, None):
     the search marches as without it."""
     sysm = st.sysm
-    idx = coordinate_map(warm.system, sysm)
+    a, b = warm.system, sysm
+    key = tuple(_key(x) for x in (a.Lambda, a.coords.plane, a.coords.conjugate, b.Lambda, b.coords.plane,
+                                   b.coords.conjugate))
+    idx = _memo(_COORDINATE_MAPS, key, lambda: coordinate_map(a, b))
     if idx is None:
         return None, None
     v = np.zeros(sysm.size, complex)
