@@ -177,7 +177,7 @@ def _memo(cache: dict, key, compute):
     if hit is None:
         hit = cache[key] = compute()
         if len(cache) > _MEMO_SIZE:
-            del cache[next(iter(cache))]
+            cache.pop(next(iter(cache)), None)  # (another thread may have taken it first)
     return hit
 
 
