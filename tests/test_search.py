@@ -236,3 +236,56 @@ def test_carried_critical_speeds_equal_cold_ones_over_a_coefficient_sweep():
     assert carry.warm >= 4
     for c, w in zip(cold, warm):
         assert _labels(c) == _labels(w) and w.speed == pytest.approx(c.speed, rel=1e-11)
+
+
+def test_the_search_tracker_answers_as_track_and_never_with_a_stale_pair():
+    """gallopkit.galloping.search._Tracker, the per-search memo of track: its permutations are
+    track's for every pair asked (the memo only answers a pair of the very same arrays)."""
+    rng = np.random.default_rng(3)
+    n = 12
+    a = rng.standard_normal((n, n)) + 1j * rng.standard_normal((n, n))
+    perm = rng.permutation(n)
+    b = a[:, perm] + 1e-3 * rng.standard_normal((n, n))
+    t = gs._Tracker()
+    first = t(a, b)
+    np.testing.assert_array_equal(first, gs.track(a, b))
+    np.testing.assert_array_equal(a[:, perm][:, first], a)  # column first[i] of b continues column i of a
+    assert t(a, b) is first  # asked again: the memo
+    c = b[:, ::-1].copy()  # another array: its own answer
+    np.testing.assert_array_equal(t(a, c), gs.track(a, c))
+    assert not np.array_equal(t(a, c), first)
+
+
+def test_the_hermite_tests_reproduce_a_cubic():
+    """hermite_hump and hermite_crossing (gallopkit.galloping.onset) against closed forms: the
+    cubic Hermite interpolant of a cubic is the cubic itself."""
+    from gallopkit.galloping.onset import hermite_crossing, hermite_hump
+
+    # r(u) = 0.01 - (u - 1.5)^2 on [1, 2]: a hump of 0.01 at u = 1.5 between negative ends
+    assert hermite_hump(1.0, -0.24, 1.0, 2.0, -0.24, -1.0)
+    assert not hermite_hump(1.0, -0.26, 1.0, 2.0, -0.26, -1.0)  # r - 0.02: peaks at -0.01
+    # r(u) = u^3 - 1/2 on [0, 1] rises through zero at 2^(-1/3); linear between the points
+    for points in (65, 1001):
+        cross = hermite_crossing(0.0, [-0.5, -1.0], [0.0, 0.0], 1.0, [0.5, -1.0], [3.0, 0.0], points=points)
+        assert cross[0] == pytest.approx(2 ** (-1 / 3), abs=2.0 / points**2)
+        assert np.isnan(cross[1])  # a branch that stays at -1
+
+
+def test_the_zero_wind_numbering_is_kept_per_basis_and_equals_a_fresh_one(monkeypatch):
+    """gallopkit.galloping.search._numbering, kept for the next system of the same basis (two
+    yaws share the zero-wind eigenvalues): the next search reads the kept arrays, which equal
+    those computed afresh; another band is another entry; the memo stays bounded."""
+    monkeypatch.setattr(gs, "_NUMBERING", {})
+    paper = gallopkit.load_params(PAPER, EXACT)
+    limits = gs.SearchLimits.of(paper)
+    s90 = assemble(paper, "full")
+    s60 = assemble(gallopkit.load_params(PAPER, [*EXACT, "wind.yaw=60"]), "full")
+    first = gs._Search(limits, "full", s90, True, 8)
+    again = gs._Search(limits, "full", s60, True, 8)
+    assert again.number_of is first.number_of and len(gs._NUMBERING) == 1
+    for kept, fresh in zip((again.in_band, again.number_of, again.undamped), gs._numbering(s60, 8)):
+        np.testing.assert_array_equal(kept, fresh)
+    assert gs._Search(limits, "full", s60, True, None).in_band is not first.in_band and len(gs._NUMBERING) == 2
+    for k in range(gs._MEMO_SIZE + 5):
+        gs._memo(gs._NUMBERING, k, lambda: None)
+    assert len(gs._NUMBERING) == gs._MEMO_SIZE
