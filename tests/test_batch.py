@@ -67,4 +67,8 @@ def test_the_real_form_solve_is_the_complex_solve(overrides):
     assert np.abs(S @ V - V * lam).max() <= 1e-12 * scale
     overlap = np.abs(np.einsum("ij,ij->j", V.conj(), V_c[:, nearest]))
     assert overlap.min() >= 1 - 1e-9
+    # (H6a): the slopes of the real-form solve (kept with it) are the complex formula's on V
+    sl = sysm.slopes(U, lam, V)
+    sl_c = sysm.slopes(U, lam, V.copy())  # another array: no kept diagonal, the complex solves
+    assert np.abs(sl - sl_c).max() <= 1e-9 * np.abs(sl_c).max()
     assert gb.real_form(assemble(p, "1.i")) is None  # the x conjugates are dropped

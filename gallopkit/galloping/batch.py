@@ -43,47 +43,103 @@ def real_form(system):
     with P the permutation that swaps each coordinate with its conjugate,
     :math:`P\Lambda P = \bar\Lambda` and :math:`P X P = \bar X` for A, B and J. Then
     :math:`T^H S(U) T` is real for every U. Computed once a system (kept on it)."""
+    R = _real(system)
+    return None if R is None else R.T
+
+
+class RealForm:
+    r"""The real form (H6) of one system, built once: T, and the real
+    :math:`J_r = T^H J T`, :math:`A_r = T^H A T`, :math:`B_r = T^H B T` (None where the
+    system has no such matrix), so that :math:`S_r(U) = (I + U B_r)^{-1}(J_r + U A_r)`
+    (docs/theory.md (H6a)) is one real solve and no complex product."""
+
+    __slots__ = ("T", "J", "A", "B")
+
+    def __init__(self, T, system):
+        Th = T.conj().T
+        J0 = system.J if system.J is not None else np.diag(system.Lambda)
+
+        def real(X):
+            return None if X is None or not np.abs(X).max() > 0.0 else np.ascontiguousarray((Th @ X @ T).real)
+
+        self.T, self.J = T, (Th @ J0 @ T).real
+        self.A, self.B = real(system.A), real(system.B)
+
+
+def _derivative_solve(items):
+    """(S_r, X) of each (RealForm, U, J_r + U A_r) of one size: one stacked real solve of
+    :math:`(I + U B_r) [S_r, X] = [J_r + U A_r, B_r]` (docs/theory.md (H6a))."""
+    n = items[0][2].shape[0]
+    M = np.stack([U * R.B for R, U, _ in items])
+    M[:, np.arange(n), np.arange(n)] += 1.0
+    Y = np.linalg.solve(M, np.stack([np.hstack([S, R.B]) for R, _, S in items]))
+    return [(Y[k, :, :n], Y[k, :, n:]) for k in range(len(items))]
+
+
+def _real(system):
     cached = getattr(system, "_real_form", _UNSET)
     if cached is not _UNSET:
         return cached
     T = _pairing(system)
-    system._real_form = T
-    return T
+    system._real_form = R = None if T is None else RealForm(T, system)
+    return R
 
 
-def _pairing(system):
-    if not system.linear or system.size == 0:
-        return None
-    co, lam = system.coords, system.Lambda
+#: The pairing of each basis seen lately (its eigenvalues, planes and mode numbers -> p, or
+#: None where they are not closed under conjugation): the same for every system of a basis.
+_PAIRS: dict = {}
+_PAIRS_KEPT = 64
+
+
+def _permutation(co, lam):
+    """The permutation p that swaps each coordinate with its conjugate (same plane and mode
+    number, eigenvalue conjugate to 1e-12 of the largest), or None; basis-only, kept."""
+    key = (lam.tobytes(), np.asarray(co.plane).tobytes(), np.asarray(co.n).tobytes())
+    if key in _PAIRS:
+        return _PAIRS[key]
     scale = float(np.abs(lam).max()) or 1.0
     d = np.abs(lam[:, None] - np.conj(lam)[None, :]) / scale
     d[(co.plane[:, None] != co.plane[None, :]) | (co.n[:, None] != co.n[None, :])] = np.inf
     p = np.argmin(d, axis=1)
     n = lam.size
     if not (d[np.arange(n), p] <= 1e-12).all() or not np.array_equal(p[p], np.arange(n)):
+        p = None
+    if len(_PAIRS) >= _PAIRS_KEPT:
+        _PAIRS.pop(next(iter(_PAIRS)))
+    _PAIRS[key] = p
+    return p
+
+
+def _pairing(system):
+    if not system.linear or system.size == 0:
         return None
+    p = _permutation(system.coords, system.Lambda)
+    if p is None:
+        return None
+    n = p.size
     mats = [X for X in (system.A, system.B, system.J) if X is not None and np.abs(X).max() > 0.0]
     phase = _phases(mats, p)
     for X in mats:
         Xp = phase[:, None] * X * np.conj(phase)[None, :]
         if np.abs(Xp[np.ix_(p, p)] - np.conj(Xp)).max() > CONJUGATE_RTOL * float(np.abs(X).max()):
             return None
+    # columns in coordinate order: e_k conj(d_k) for a coordinate that is its own conjugate,
+    # (e_k + e_j)/sqrt2 and i(e_k - e_j)/sqrt2 for a pair k < j = p(k)
+    k = np.arange(n)
+    own, first = p == k, k < p
+    width = np.where(own, 1, np.where(first, 2, 0))
+    col = np.cumsum(width) - width
     T = np.zeros((n, n), complex)
-    col, r = 0, np.sqrt(0.5)
-    for k in range(n):
-        j = p[k]
-        if j == k:
-            T[k, col] = np.conj(phase[k])
-            col += 1
-        elif k < j:
-            T[k, col], T[j, col] = r, r
-            T[k, col + 1], T[j, col + 1] = 1j * r, -1j * r
-            col += 2
+    r = np.sqrt(0.5)
+    T[k[own], col[own]] = np.conj(phase[own])
+    ks, js, cs = k[first], p[first], col[first]
+    T[ks, cs], T[js, cs] = r, r
+    T[ks, cs + 1], T[js, cs + 1] = 1j * r, -1j * r
     return T
 
 
 def _transform(system):
-    return real_form(system) if REAL_FORM else None
+    return _real(system) if REAL_FORM else None
 
 
 def _phases(mats, p) -> np.ndarray:
@@ -107,29 +163,73 @@ def _phases(mats, p) -> np.ndarray:
     return d
 
 
-def _matrix(system, U, T):
-    S = system.matrix(U)
-    return S if T is None else (T.conj().T @ S @ T).real
-
-
 def eig_of(system, U: float):
     """(lam, V) of S(U): the eigenvalue solve the searches make, in the real form (H6) where it applies."""
     return _eigs([(system, U)])[0]
 
 
 def _eigs(items):
-    """Eigenpairs of S(U) for each (system, U), stacked by size and kind (real form or complex)."""
+    """Eigenpairs of S(U) for each (system, U), stacked by size and kind (real form or complex).
+
+    In the real form, S_r(U) is built by one stacked real solve of the group and the
+    diagonals of the slopes (H6a) by one more; they are kept on the system with the
+    eigenvectors, for :meth:`~gallopkit.galloping.system.GallopingSystem.slopes` at the same speed."""
     out = [None] * len(items)
     groups: dict = {}
     for i, (system, U) in enumerate(items):
-        T = _transform(system)
-        groups.setdefault((system.size, T is not None), []).append((i, system, U, T))
-    for members in groups.values():
+        R = _transform(system)
+        groups.setdefault((system.size, R is not None), []).append((i, system, float(U), R))
+    for (_, real), members in groups.items():
         for s in range(0, len(members), STACK):
             part = members[s:s + STACK]
-            lam, W = np.linalg.eig(np.stack([_matrix(system, U, T) for _, system, U, T in part]))
-            for k, (i, _, _, T) in enumerate(part):
-                out[i] = (lam[k], W[k] if T is None else T @ W[k])
+            if not real:
+                lam, W = np.linalg.eig(np.stack([system.matrix(U) for _, system, U, _ in part]))
+                for k, (i, *_) in enumerate(part):
+                    out[i] = (lam[k], W[k])
+                continue
+            mats = _real_matrices([(R, U) for _, _, U, R in part])
+            lam, W = np.linalg.eig(np.stack([S for S, _ in mats]))
+            diag = _slope_diagonals(W, [X for _, X in mats])
+            for k, (i, system, U, R) in enumerate(part):
+                V = R.T @ W[k]
+                system._real_at = (U, V, diag[k])
+                out[i] = (lam[k], V)
+    return out
+
+
+def _slope_diagonals(W, Xs) -> list:
+    r"""The diagonals of :math:`W^{-1} X W` of each eigenvector matrix W and slope matrix X
+    (docs/theory.md (H6a)): one stacked solve; None where X is None or a W is singular
+    (:meth:`~gallopkit.galloping.system.GallopingSystem.slopes` then solves it alone)."""
+    out = [None] * len(Xs)
+    idx = [k for k, X in enumerate(Xs) if X is not None]
+    if not idx:
+        return out
+    Ws = W[idx]
+    try:
+        D = np.linalg.solve(Ws, np.stack([Xs[k] for k in idx]) @ Ws)
+    except np.linalg.LinAlgError:
+        return out
+    for j, k in enumerate(idx):
+        out[k] = np.diagonal(D[j]).copy()
+    return out
+
+
+def _real_matrices(items):
+    """S_r(U) and the slope's matrix X of each (RealForm, U): X is :math:`(I + U B_r)^{-1} B_r`
+    in the derivative form, :math:`A_r` in the velocity form; the derivative forms' in one stacked solve."""
+    out = [None] * len(items)
+    solve = []
+    for i, (R, U) in enumerate(items):
+        S = R.J if R.A is None else R.J + U * R.A
+        if R.B is None or U == 0.0:
+            out[i] = (S, R.A if R.B is None else R.B)
+        else:
+            solve.append((i, (R, U, S)))
+    for s in range(0, len(solve), STACK):
+        part = solve[s:s + STACK]
+        for (i, _), res in zip(part, _derivative_solve([q for _, q in part])):
+            out[i] = res
     return out
 
 

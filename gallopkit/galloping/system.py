@@ -152,6 +152,11 @@ class GallopingSystem:
             lo = max(U - h, self.search_from)
             dS = (self._nonlinear(U + h) - self._nonlinear(lo)) / (U + h - lo)
             return np.einsum("ij,ji->i", np.linalg.solve(V, dS), V)
+        memo = getattr(self, "_real_at", None)  # (U, V, diagonal) of the real-form solve (H6a)
+        if memo is not None and memo[1] is V and memo[0] == float(wind_speed) and memo[2] is not None:
+            # V = T W: the diagonal of W^-1 X W in the real coordinates, X = T^H (I + U B)^-1 B T
+            # (derivative form) or T^H A T (velocity form), computed with the eigenvalue solve
+            return memo[2].copy() if self.B is None else -lam * memo[2]
         if self.B is None:  # d(lambda_i)/dU = (V^-1 A V)_ii
             return np.einsum("ij,ji->i", np.linalg.solve(V, self.A), V)
         # derivative form (A = 0): S v = mu v <=> J v = mu (I + U B) v, so with the left
