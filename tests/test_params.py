@@ -195,3 +195,20 @@ def test_reference_block_follows_the_inputs_it_was_published_for(paper_path):
     assert q.reference is not None and not q.reference.critical_wind_speed
     assert q.reference.statements.plane_coupling == p.reference.statements.plane_coupling
     assert not q.reference.statements.cases and not q.reference.statements.system_modes
+
+
+def test_with_yaw_is_the_override_of_wind_yaw(paper):
+    """with_yaw (the wind record alone revalidated) gives the study with_overrides gives, the
+    reference block dropped, and refuses what it refuses in its words."""
+    from gallopkit.parameters.overrides import with_overrides, with_yaw
+
+    for yaw in (30.0, -90, 360.0):
+        assert with_yaw(paper, yaw) == with_overrides(paper, {"wind.yaw": yaw})
+    assert with_yaw(paper, 30.0).reference is None and paper.wind.yaw != 30.0  # the input kept
+    angled = with_overrides(paper, {"wind.angle": 10.0})
+    for p, yaw in ((paper, 400.0), (paper, float("nan")), (angled, 30.0)):
+        with pytest.raises(ParameterError) as fast:
+            with_yaw(p, yaw)
+        with pytest.raises(ParameterError) as full:
+            with_overrides(p, {"wind.yaw": yaw})
+        assert str(fast.value) == str(full.value) and "wind.yaw" in str(fast.value)

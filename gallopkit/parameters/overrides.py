@@ -14,7 +14,7 @@ from gallopkit.parameters.schema import Params
 from gallopkit.parameters.validate import parse_params
 from gallopkit.parameters.yaml12 import MAX_NESTING, _InputError, _input_text, parse_yaml, yaml_error_text
 
-__all__ = ["MAX_OVERRIDES", "apply_overrides", "with_overrides"]
+__all__ = ["MAX_OVERRIDES", "apply_overrides", "with_overrides", "with_yaw"]
 
 #: Most overrides in one call.
 MAX_OVERRIDES = 10_000
@@ -166,3 +166,26 @@ def with_overrides(params: Params, overrides: Mapping[str, Any] | Iterable[str] 
         raise ParameterError(f"params = {short(params, 40)} ({type(params).__name__}): must be gallopkit.Params, "
                              "e.g. from load_params")
     return parse_params(apply_overrides(params.model_dump(mode="json"), overrides))
+
+
+def with_yaw(params: Params, yaw: float) -> Params:
+    """``with_overrides(params, {"wind.yaw": yaw})`` (the same study, the same refusal) without
+    dumping and revalidating the whole study: the wind record alone is validated again (its
+    field bounds and its own checks, yaw against angle) and replaces the old one, and the
+    ``reference`` block is dropped as an override of ``wind`` drops it. The study-level checks
+    (:class:`~gallopkit.parameters.schema.Params`: the device layout, static stability, the log
+    profile's height against the roughness length, the modal method, the uncertainty ranges)
+    read no yaw, so they hold as they did. A refused yaw is refused by :func:`with_overrides`,
+    in its words."""
+    from pydantic import ValidationError
+
+    from gallopkit.parameters.flow import WindParams
+
+    if isinstance(params, Params) and isinstance(yaw, (int, float)) and not isinstance(yaw, bool):
+        try:
+            wind = WindParams.model_validate({**dict(params.wind), "yaw": float(yaw)})
+        except ValidationError:
+            pass
+        else:
+            return params.model_copy(update={"wind": wind, "reference": None})
+    return with_overrides(params, {"wind.yaw": yaw})

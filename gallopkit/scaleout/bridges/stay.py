@@ -37,7 +37,7 @@ from gallopkit._blas import single_blas_thread
 from gallopkit.cable.modes import carry_roots
 from gallopkit.galloping.criteria import scruton_number
 from gallopkit.cable.modes import optimal_coefficient
-from gallopkit.parameters.overrides import with_overrides
+from gallopkit.parameters.overrides import with_yaw
 from gallopkit.parameters.schema import Params
 from gallopkit.scaleout.bridges.spec import Bridge, moved_dampers
 
@@ -102,8 +102,9 @@ def failed_stay(bridge: Bridge, reason: str) -> dict:
 
 
 def _at_yaw(p: Params, yaw: float) -> Params:
-    """The stay's study at wind yaw `yaw` [deg] (validated, as every derived study)."""
-    return with_overrides(p, {"wind.yaw": float(yaw)})
+    """The stay's study at wind yaw `yaw` [deg] (validated, as every derived study: its wind
+    record, :func:`~gallopkit.parameters.overrides.with_yaw`)."""
+    return with_yaw(p, float(yaw))
 
 
 #: Cases whose coordinates do not depend on the wind's direction (1.ii, 1.ii.r and 2.iii keep
