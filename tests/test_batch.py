@@ -72,3 +72,32 @@ def test_the_real_form_solve_is_the_complex_solve(overrides):
     sl_c = sysm.slopes(U, lam, V.copy())  # another array: no kept diagonal, the complex solves
     assert np.abs(sl - sl_c).max() <= 1e-9 * np.abs(sl_c).max()
     assert gb.real_form(assemble(p, "1.i")) is None  # the x conjugates are dropped
+
+
+@pytest.mark.parametrize("method", ["exact", "asymptotic"])
+def test_the_real_assembly_is_the_complex_assembly(monkeypatch, method):
+    """(H6b): case full assembled in its real coordinates gives the complex assembly's matrices
+    (derivative form with exact modes, velocity form with asymptotic ones) to rounding, with
+    its real form from the start; the basis handed in is left as it was, for another yaw."""
+    from gallopkit.galloping.system import _projection
+    from gallopkit.parameters.overrides import with_yaw
+    from gallopkit.structure.bases import case_basis
+
+    p = gallopkit.load_params(PAPER, [f"analysis.modal_method={method}"])
+    basis = case_basis(p, "full", p.analysis.n_modes)
+    g_before, lam_before = basis.g, basis.eigenvalue.copy()
+    real = assemble(p, "full", basis=basis)
+    other_yaw = assemble(with_yaw(p, 60.0), "full", basis=basis)
+    assert real._real_form is not None and other_yaw.coords is not real.coords
+    assert basis.g is g_before and np.array_equal(basis.eigenvalue, lam_before)
+    monkeypatch.setattr(gb, "REAL_FORM", False)
+    plain = assemble(p, "full", basis=basis)
+    assert not hasattr(plain, "_real_form")
+    for name in ("A", "B", "Phi_hat"):
+        x, y = getattr(real, name), getattr(plain, name)
+        assert (x is None) == (y is None)
+        if y is not None:
+            assert np.abs(x - y).max() <= 1e-13 * max(np.abs(y).max(), 1e-300), name
+    # what no wind changes is kept per basis (and quadrature), never shared with another basis
+    assert _projection(basis, ()) is _projection(basis, ())
+    assert _projection(basis, ()) is not _projection(case_basis(p, "full", p.analysis.n_modes), ())

@@ -30,7 +30,7 @@ STACK = 256
 #: (H6): S is taken as closed under conjugation when P S P and conj(S) agree to this
 #: fraction of max |S| (both are built from the same numbers; rounding only).
 CONJUGATE_RTOL = 1e-13
-#: Use the real form (H6) where it applies (False: always the complex solve, the reference).
+#: Use the real form (H6) where it applies (False: always the complex assembly and solve, the reference).
 REAL_FORM = True
 _UNSET = object()
 
@@ -55,15 +55,19 @@ class RealForm:
 
     __slots__ = ("T", "J", "A", "B")
 
-    def __init__(self, T, system):
+    def __init__(self, T, J, A=None, B=None):
+        self.T, self.J, self.A, self.B = T, J, A, B
+
+    @classmethod
+    def of(cls, T, system) -> "RealForm":
+        """The real form of `system`'s complex matrices under T (their pairing checked)."""
         Th = T.conj().T
         J0 = system.J if system.J is not None else np.diag(system.Lambda)
 
         def real(X):
             return None if X is None or not np.abs(X).max() > 0.0 else np.ascontiguousarray((Th @ X @ T).real)
 
-        self.T, self.J = T, (Th @ J0 @ T).real
-        self.A, self.B = real(system.A), real(system.B)
+        return cls(T, (Th @ J0 @ T).real, real(system.A), real(system.B))
 
 
 def _derivative_solve(items):
@@ -81,7 +85,7 @@ def _real(system):
     if cached is not _UNSET:
         return cached
     T = _pairing(system)
-    system._real_form = R = None if T is None else RealForm(T, system)
+    system._real_form = R = None if T is None else RealForm.of(T, system)
     return R
 
 
@@ -91,7 +95,7 @@ _PAIRS: dict = {}
 _PAIRS_KEPT = 64
 
 
-def _permutation(co, lam):
+def conjugate_permutation(co, lam):
     """The permutation p that swaps each coordinate with its conjugate (same plane and mode
     number, eigenvalue conjugate to 1e-12 of the largest), or None; basis-only, kept."""
     key = (lam.tobytes(), np.asarray(co.plane).tobytes(), np.asarray(co.n).tobytes())
@@ -113,18 +117,23 @@ def _permutation(co, lam):
 def _pairing(system):
     if not system.linear or system.size == 0:
         return None
-    p = _permutation(system.coords, system.Lambda)
+    p = conjugate_permutation(system.coords, system.Lambda)
     if p is None:
         return None
-    n = p.size
     mats = [X for X in (system.A, system.B, system.J) if X is not None and np.abs(X).max() > 0.0]
     phase = _phases(mats, p)
     for X in mats:
         Xp = phase[:, None] * X * np.conj(phase)[None, :]
         if np.abs(Xp[np.ix_(p, p)] - np.conj(Xp)).max() > CONJUGATE_RTOL * float(np.abs(X).max()):
             return None
-    # columns in coordinate order: e_k conj(d_k) for a coordinate that is its own conjugate,
-    # (e_k + e_j)/sqrt2 and i(e_k - e_j)/sqrt2 for a pair k < j = p(k)
+    return pairing_transform(p, phase)
+
+
+def pairing_transform(p: np.ndarray, phase: np.ndarray) -> np.ndarray:
+    """T of (H6) from the pairing permutation `p` and the unit factors `phase` of the coordinates
+    that are their own conjugates (1 elsewhere): columns in coordinate order, e_k conj(d_k)
+    for such a coordinate, (e_k + e_j)/sqrt2 and i(e_k - e_j)/sqrt2 for a pair k < j = p(k)."""
+    n = p.size
     k = np.arange(n)
     own, first = p == k, k < p
     width = np.where(own, 1, np.where(first, 2, 0))

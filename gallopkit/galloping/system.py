@@ -289,6 +289,75 @@ def study_systems(params: Params, case: str, method: str | None = None,
     return StudySystems(case, method, aero, (ws.start, ws.stop), cable, devs, across, basis_of)
 
 
+#: The cases whose projection drops entries (plane or modal coupling neglected, :func:`assemble_system`).
+_DROPPED_PLANES = ("1.ii", "1.ii.r", "2.iii")
+_DROPPED_MODES = ("2.ii", "2.iii")
+
+
+class _Projection:
+    """What no wind changes of one basis on one quadrature (its nodes split at the aerodynamic
+    stations): the shapes, the Gram matrix, the shape norms and, where the basis is closed
+    under conjugation, its real coordinates (docs/theory.md (H6b)): T, the real shapes
+    R = psi T, the real T^T G T (inverted) and T^H J T. Built once for all the yaws of a basis."""
+
+    __slots__ = ("z", "wq", "shapes", "gram", "norms", "flat", "T", "R", "Ginv_r", "J_r", "__weakref__")
+
+    def __init__(self, co: ModalBasis, stations):
+        self.z, self.wq = co.quadrature(stations)
+        self.shapes, self.gram = co.evaluate(self.z, self.wq)
+        self.norms = np.einsum("z,zak->k", self.wq, np.abs(self.shapes) ** 2)
+        self.flat = self.shapes.reshape(-1, co.size)  # (nz * 2, n): the planes' components of each point
+        self.T = self.R = self.Ginv_r = self.J_r = None
+        self._real(co)
+
+    def _real(self, co: ModalBasis):
+        from gallopkit.galloping.batch import CONJUGATE_RTOL, conjugate_permutation, pairing_transform
+
+        if co.size == 0:
+            return
+        p = conjugate_permutation(co, co.eigenvalue)
+        if p is None:
+            return
+        # a coordinate that is its own conjugate: its shape is real times the phase of its largest sample
+        phase = np.ones(p.size, complex)
+        for k in np.flatnonzero(p == np.arange(p.size)):
+            col = self.flat[:, k]
+            big = col[int(np.argmax(np.abs(col)))]
+            phase[k] = big / abs(big) if big != 0 else 1.0
+        T = pairing_transform(p, phase)
+        R = self.flat @ T
+        scale = np.abs(self.flat).max(axis=0)
+        G = T.T @ self.gram @ T
+        J = co.state()
+        Jr = T.conj().T @ (np.diag(co.eigenvalue) if J is None else J) @ T
+        if ((np.abs(R.imag) > CONJUGATE_RTOL * scale[None, :]).any()
+                or np.abs(G.imag).max() > CONJUGATE_RTOL * np.abs(G).max()
+                or np.abs(Jr.imag).max() > CONJUGATE_RTOL * np.abs(Jr).max()):
+            return  # not closed under conjugation to rounding: the complex assembly
+        self.T, self.R = T, np.ascontiguousarray(R.real)
+        self.Ginv_r, self.J_r = np.linalg.inv(G.real), np.ascontiguousarray(Jr.real)
+
+
+#: The projections of the bases lately assembled, by (id of the basis, stations): entries hold
+#: a weak reference to their basis, so that a new basis at a reused id is not taken for it.
+_PROJECTIONS: dict = {}
+_PROJECTIONS_KEPT = 16
+
+
+def _projection(co: ModalBasis, stations) -> _Projection:
+    import weakref
+
+    key = (id(co), np.asarray(stations, float).tobytes())
+    hit = _PROJECTIONS.get(key)
+    if hit is not None and hit[0]() is co:
+        return hit[1]
+    proj = _Projection(co, stations)
+    if len(_PROJECTIONS) >= _PROJECTIONS_KEPT:
+        _PROJECTIONS.pop(next(iter(_PROJECTIONS)))
+    _PROJECTIONS[key] = (weakref.ref(co), proj)
+    return proj
+
+
 @single_blas_thread
 def assemble_system(case: str, basis: ModalBasis, aero: Aerodynamics,
                     search_range: tuple[float, float]) -> GallopingSystem:
@@ -299,33 +368,30 @@ def assemble_system(case: str, basis: ModalBasis, aero: Aerodynamics,
     ----------
     case : str
     basis : ModalBasis
-        The retained coordinates.
+        The retained coordinates (left as they are; what no wind changes of them is kept for
+        the next system of the same basis, e.g. a bridge stay's other yaws).
     aero : gallopkit.aerodynamics.model.Aerodynamics
         The wind and the coefficients along the cable (an :class:`~gallopkit.aerodynamics.model.AerodynamicModel`).
     search_range : (float, float)
         ``analysis.wind_speed`` start and stop [m/s]: a Reynolds-dependent table must cover
         the Reynolds numbers over it (docs/theory.md (W6)).
     """
-    co = basis
     # one quadrature fine enough for every frame, split at every kink and table station;
     # each frame's shapes are evaluated on it once and give G (Eq. A.8/D5), Phi_a (Eq. 30), norms
-    z, wq = co.quadrature(aero.stations)
-    shapes, gram = co.evaluate(z, wq)
+    pr = _projection(basis, aero.stations)
+    z, wq, shapes, gram, norms, flat = pr.z, pr.wq, pr.shapes, pr.gram, pr.norms, pr.flat
     # the system's own copy of the basis carries the modal constants g of this quadrature; the
     # basis given is left as it was (a bridge reuses one basis across its yaws)
-    co = copy.copy(co)
+    co = copy.copy(basis)
     co.g = np.diag(gram).copy()
-    norms = np.einsum("z,zak->k", wq, np.abs(shapes) ** 2)
     pidx = np.where(co.plane == "x", 0, 1)
-
-    flat = shapes.reshape(-1, co.size)  # (nz * 2, n): the planes' components of each point
 
     def project(W):
         # Phi_kl = sum over z, a, b of psi_ak(z) W_ab(z) psi_bl(z): one product
         Phi = flat.T @ np.einsum("zab,zbk->zak", W, shapes).reshape(-1, co.size)
-        if case in ("1.ii", "1.ii.r", "2.iii"):
+        if case in _DROPPED_PLANES:
             Phi[pidx[:, None] != pidx[None, :]] = 0.0  # plane coupling neglected (one plane anyway)
-        if case in ("2.ii", "2.iii"):
+        if case in _DROPPED_MODES:
             Phi[co.pair[:, None] != co.pair[None, :]] = 0.0  # modal coupling neglected: pairs k separately
         return Phi
 
@@ -343,6 +409,11 @@ def assemble_system(case: str, basis: ModalBasis, aero: Aerodynamics,
         return GallopingSystem(case, co, Lam, zero, zero, norms, None, J, phi_at=phi_at, gram=gram,
                                derivative_form=bool(co.complete), search_from=u_lo)
     W = _aero_weights(aero, z, wq)
+    from gallopkit.galloping import batch
+
+    if (batch.REAL_FORM and pr.T is not None and W.dtype.kind == "f"
+            and case not in _DROPPED_PLANES + _DROPPED_MODES):
+        return _real_system(case, co, Lam, J, pr, W, norms)
     Phi = project(W)
     # G^-1 Phi_hat; with a near-defective pair G and J have 2x2 blocks (docs: theory)
     GinvPhi = Phi / co.g[:, None] if J is None else np.linalg.solve(gram, Phi)
@@ -352,3 +423,28 @@ def assemble_system(case: str, basis: ModalBasis, aero: Aerodynamics,
         return GallopingSystem(case, co, Lam, np.zeros_like(Phi), Phi, norms, GinvPhi, J)
     A = -(GinvPhi * Lam[None, :] if J is None else GinvPhi @ J)
     return GallopingSystem(case, co, Lam, A, Phi, norms, None, J)
+
+
+def _real_system(case, co, Lam, J, pr: _Projection, W, norms) -> GallopingSystem:
+    r"""The system of a basis closed under conjugation, assembled in its real coordinates
+    (docs/theory.md (H6b)): :math:`R^T W R` of the real shapes R = psi T is real, and
+    :math:`B_r = (T^T G T)^{-1} R^T W R = T^H G^{-1}\hat\Phi T`; the complex matrices follow
+    by T (unitary) and the system carries its real form (H6a) from the start."""
+    from gallopkit.galloping.batch import RealForm
+
+    n = co.size
+    R3 = pr.R.reshape(-1, 2, n)
+    WR = (W[:, :, 0, None] * R3[:, None, 0, :] + W[:, :, 1, None] * R3[:, None, 1, :]).reshape(-1, n)
+    Phi_r = pr.R.T @ WR  # T^T Phi_hat T
+    B_r = pr.Ginv_r @ Phi_r  # T^H G^-1 Phi_hat T
+    T, Th = pr.T, pr.T.conj().T
+    Phi = pr.T.conj() @ Phi_r @ Th  # T^-T (T^T Phi T) T^-1, T^-1 = T^H
+    GinvPhi = T @ B_r @ Th
+    if co.complete:  # the derivative form, as in assemble_system
+        sysm = GallopingSystem(case, co, Lam, np.zeros_like(Phi), Phi, norms, GinvPhi, J)
+        sysm._real_form = RealForm(T, pr.J_r, None, B_r)
+        return sysm
+    A = -(GinvPhi * Lam[None, :] if J is None else GinvPhi @ J)
+    sysm = GallopingSystem(case, co, Lam, A, Phi, norms, None, J)
+    sysm._real_form = RealForm(T, pr.J_r, -B_r @ pr.J_r, None)
+    return sysm
