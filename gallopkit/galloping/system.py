@@ -300,7 +300,7 @@ class _Projection:
     under conjugation, its real coordinates (docs/theory.md (H6b)): T, the real shapes
     R = psi T, the real T^T G T (inverted) and T^H J T. Built once for all the yaws of a basis."""
 
-    __slots__ = ("z", "wq", "shapes", "gram", "norms", "flat", "T", "R", "Ginv_r", "J_r", "__weakref__")
+    __slots__ = ("z", "wq", "shapes", "gram", "norms", "flat", "T", "R", "Ginv_r", "J_r", "_cols", "__weakref__")
 
     def __init__(self, co: ModalBasis, stations):
         self.z, self.wq = co.quadrature(stations)
@@ -336,6 +336,25 @@ class _Projection:
             return  # not closed under conjugation to rounding: the complex assembly
         self.T, self.R = T, np.ascontiguousarray(R.real)
         self.Ginv_r, self.J_r = np.linalg.inv(G.real), np.ascontiguousarray(Jr.real)
+        # T's columns by kind (batch.pairing_transform): pairs k < j with columns c, c + 1, and
+        # the coordinates that are their own conjugates with their column and phase
+        k = np.arange(p.size)
+        own, first = p == k, k < p
+        width = np.where(own, 1, np.where(first, 2, 0))
+        col = np.cumsum(width) - width
+        self._cols = (k[first], p[first], col[first], k[own], col[own], phase[own])
+
+    def complex(self, X: np.ndarray) -> np.ndarray:
+        """T X T^H of a real X, by T's columns (two nonzeros at most) rather than two products."""
+        ks, js, cs, ko, co, do = self._cols
+        r = np.sqrt(0.5)
+        Y = np.empty(X.shape, complex)  # T X
+        a, b = X[cs], 1j * X[cs + 1]
+        Y[ks], Y[js], Y[ko] = r * (a + b), r * (a - b), np.conj(do)[:, None] * X[co]
+        Z = np.empty(X.shape, complex)  # (T X) T^H
+        a, b = Y[:, cs], 1j * Y[:, cs + 1]
+        Z[:, ks], Z[:, js], Z[:, ko] = r * (a - b), r * (a + b), Y[:, co] * do[None, :]
+        return Z
 
 
 #: The projections of the bases lately assembled, by (id of the basis, stations): entries hold
@@ -428,18 +447,17 @@ def assemble_system(case: str, basis: ModalBasis, aero: Aerodynamics,
 def _real_system(case, co, Lam, J, pr: _Projection, W, norms) -> GallopingSystem:
     r"""The system of a basis closed under conjugation, assembled in its real coordinates
     (docs/theory.md (H6b)): :math:`R^T W R` of the real shapes R = psi T is real, and
-    :math:`B_r = (T^T G T)^{-1} R^T W R = T^H G^{-1}\hat\Phi T`; the complex matrices follow
-    by T (unitary) and the system carries its real form (H6a) from the start."""
+    :math:`B_r = (T^T G T)^{-1} R^T W R = T^H G^{-1}\hat\Phi T`; the complex
+    :math:`G^{-1}\hat\Phi = T B_r T^H` follows (T unitary), :math:`\hat\Phi` from it by G, and the
+    system carries its real form (H6a) from the start."""
     from gallopkit.galloping.batch import RealForm
 
     n = co.size
-    R3 = pr.R.reshape(-1, 2, n)
-    WR = (W[:, :, 0, None] * R3[:, None, 0, :] + W[:, :, 1, None] * R3[:, None, 1, :]).reshape(-1, n)
-    Phi_r = pr.R.T @ WR  # T^T Phi_hat T
-    B_r = pr.Ginv_r @ Phi_r  # T^H G^-1 Phi_hat T
-    T, Th = pr.T, pr.T.conj().T
-    Phi = pr.T.conj() @ Phi_r @ Th  # T^-T (T^T Phi T) T^-1, T^-1 = T^H
-    GinvPhi = T @ B_r @ Th
+    WR = (W @ pr.R.reshape(-1, 2, n)).reshape(-1, n)
+    B_r = pr.Ginv_r @ (pr.R.T @ WR)  # (T^T G T)^-1 T^T Phi_hat T = T^H G^-1 Phi_hat T
+    GinvPhi = pr.complex(B_r)
+    Phi = co.g[:, None] * GinvPhi if J is None else pr.gram @ GinvPhi
+    T = pr.T
     if co.complete:  # the derivative form, as in assemble_system
         sysm = GallopingSystem(case, co, Lam, np.zeros_like(Phi), Phi, norms, GinvPhi, J)
         sysm._real_form = RealForm(T, pr.J_r, None, B_r)
