@@ -68,6 +68,7 @@ def test_the_real_form_solve_is_the_complex_solve(overrides):
     overlap = np.abs(np.einsum("ij,ij->j", V.conj(), V_c[:, nearest]))
     assert overlap.min() >= 1 - 1e-9
     # (H6a): the slopes of the real-form solve (kept with it) are the complex formula's on V
+    assert sysm._real_at[1] is V and sysm._real_at[2] is not None  # kept by the real solve
     sl = sysm.slopes(U, lam, V)
     sl_c = sysm.slopes(U, lam, V.copy())  # another array: no kept diagonal, the complex solves
     assert np.abs(sl - sl_c).max() <= 1e-9 * np.abs(sl_c).max()

@@ -198,7 +198,7 @@ def _eigs(items):
                 continue
             mats = _real_matrices([(R, U) for _, _, U, R in part])
             lam, W = np.linalg.eig(np.stack([S for S, _ in mats]))
-            diag = _slope_diagonals(W, [X for _, X in mats])
+            diag = _slope_diagonals(lam, W, [X for _, X in mats])
             for k, (i, system, U, R) in enumerate(part):
                 V = R.T @ W[k]
                 system._real_at = (U, V, diag[k])
@@ -206,21 +206,39 @@ def _eigs(items):
     return out
 
 
-def _slope_diagonals(W, Xs) -> list:
-    r"""The diagonals of :math:`W^{-1} X W` of each eigenvector matrix W and slope matrix X
-    (docs/theory.md (H6a)): one stacked solve; None where X is None or a W is singular
-    (:meth:`~gallopkit.galloping.system.GallopingSystem.slopes` then solves it alone)."""
+def _slope_diagonals(lam, W, Xs) -> list:
+    r"""The diagonals of :math:`W^{-1} X W` of each eigenvector matrix W of a real S_r and its
+    slope matrix X (docs/theory.md (H6a)), by one stacked REAL solve; None where X is None or
+    a W is singular (:meth:`~gallopkit.galloping.system.GallopingSystem.slopes` then solves it alone).
+
+    The eigenvectors of a real matrix come as real ones and conjugate pairs (w, w̄), adjacent,
+    the one of positive frequency first: W = W_r K with W_r's columns Re w, Im w (or the real
+    vector) and K block-diagonal, [[1, 1], [i, -i]] a pair. So
+    :math:`W^{-1} X W = K^{-1} (W_r^{-1} X W_r) K`, whose diagonal needs only the 2x2 diagonal
+    blocks m of the real :math:`W_r^{-1} X W_r`: (m11 + m22)/2 + i (m12 - m21)/2 and its conjugate."""
     out = [None] * len(Xs)
     idx = [k for k, X in enumerate(Xs) if X is not None]
     if not idx:
         return out
-    Ws = W[idx]
+    Ws, mu = W[idx], lam[idx]
+    pos = mu.imag > 0.0
+    first = pos[:, :-1]  # a pair starts here: the next eigenvalue is its conjugate
+    if pos[:, -1].any() or not np.array_equal(mu[:, 1:][first], np.conj(mu[:, :-1][first])):
+        return out  # (not LAPACK's order: the complex solve, alone)
+    second = np.zeros_like(pos)
+    second[:, 1:] = first
+    Wr = Ws.real.copy()
+    Wr[:, :, 1:] = np.where(second[:, None, 1:], Ws.imag[:, :, :-1], Wr[:, :, 1:])
     try:
-        D = np.linalg.solve(Ws, np.stack([Xs[k] for k in idx]) @ Ws)
+        M = np.linalg.solve(Wr, np.stack([Xs[k] for k in idx]) @ Wr)
     except np.linalg.LinAlgError:
         return out
-    for j, k in enumerate(idx):
-        out[k] = np.diagonal(D[j]).copy()
+    d = np.diagonal(M, axis1=1, axis2=2).astype(complex)
+    i, j = np.nonzero(pos)
+    half = 0.5 * (M[i, j, j] + M[i, j + 1, j + 1]) + 0.5j * (M[i, j, j + 1] - M[i, j + 1, j])
+    d[i, j], d[i, j + 1] = half, np.conj(half)
+    for q, k in enumerate(idx):
+        out[k] = d[q]
     return out
 
 
