@@ -173,7 +173,8 @@ def _phases(mats, p) -> np.ndarray:
 
 
 def eig_of(system, U: float):
-    """(lam, V) of S(U): the eigenvalue solve the searches make, in the real form (H6) where it applies."""
+    """(lam, V) of S(U): the eigenvalue solve the searches make, in the real form (H6) where it
+    applies (V then read-only: the slopes at U are kept with it)."""
     return _eigs([(system, U)])[0]
 
 
@@ -201,6 +202,7 @@ def _eigs(items):
             diag = _slope_diagonals(lam, W, [X for _, X in mats])
             for k, (i, system, U, R) in enumerate(part):
                 V = R.T @ W[k]
+                V.flags.writeable = False  # the slopes kept with it are of these vectors
                 system._real_at = (U, V, diag[k])
                 out[i] = (lam[k], V)
     return out
