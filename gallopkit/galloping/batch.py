@@ -129,19 +129,25 @@ def _pairing(system):
     return pairing_transform(p, phase)
 
 
+def pairing_columns(p: np.ndarray) -> tuple:
+    """T's columns by kind: the pairs k < j = p(k) with their first column c (the second is
+    c + 1), and the coordinates that are their own conjugates with their column."""
+    k = np.arange(p.size)
+    own, first = p == k, k < p
+    width = np.where(own, 1, np.where(first, 2, 0))
+    col = np.cumsum(width) - width
+    return k[first], p[first], col[first], k[own], col[own]
+
+
 def pairing_transform(p: np.ndarray, phase: np.ndarray) -> np.ndarray:
     """T of (H6) from the pairing permutation `p` and the unit factors `phase` of the coordinates
     that are their own conjugates (1 elsewhere): columns in coordinate order, e_k conj(d_k)
     for such a coordinate, (e_k + e_j)/sqrt2 and i(e_k - e_j)/sqrt2 for a pair k < j = p(k)."""
     n = p.size
-    k = np.arange(n)
-    own, first = p == k, k < p
-    width = np.where(own, 1, np.where(first, 2, 0))
-    col = np.cumsum(width) - width
+    ks, js, cs, ko, co = pairing_columns(p)
     T = np.zeros((n, n), complex)
     r = np.sqrt(0.5)
-    T[k[own], col[own]] = np.conj(phase[own])
-    ks, js, cs = k[first], p[first], col[first]
+    T[ko, co] = np.conj(phase[ko])
     T[ks, cs], T[js, cs] = r, r
     T[ks, cs + 1], T[js, cs + 1] = 1j * r, -1j * r
     return T

@@ -306,12 +306,13 @@ class _Projection:
         self.z, self.wq = co.quadrature(stations)
         self.shapes, self.gram = co.evaluate(self.z, self.wq)
         self.norms = np.einsum("z,zak->k", self.wq, np.abs(self.shapes) ** 2)
+        self.norms.flags.writeable = False  # shared by the systems of the basis
         self.flat = self.shapes.reshape(-1, co.size)  # (nz * 2, n): the planes' components of each point
         self.T = self.R = self.Ginv_r = self.J_r = None
         self._real(co)
 
     def _real(self, co: ModalBasis):
-        from gallopkit.galloping.batch import CONJUGATE_RTOL, conjugate_permutation, pairing_transform
+        from gallopkit.galloping.batch import CONJUGATE_RTOL, conjugate_permutation, pairing_columns, pairing_transform
 
         if co.size == 0:
             return
@@ -336,13 +337,10 @@ class _Projection:
             return  # not closed under conjugation to rounding: the complex assembly
         self.T, self.R = T, np.ascontiguousarray(R.real)
         self.Ginv_r, self.J_r = np.linalg.inv(G.real), np.ascontiguousarray(Jr.real)
-        # T's columns by kind (batch.pairing_transform): pairs k < j with columns c, c + 1, and
-        # the coordinates that are their own conjugates with their column and phase
-        k = np.arange(p.size)
-        own, first = p == k, k < p
-        width = np.where(own, 1, np.where(first, 2, 0))
-        col = np.cumsum(width) - width
-        self._cols = (k[first], p[first], col[first], k[own], col[own], phase[own])
+        # T's columns by kind (pairs k < j with columns c, c + 1; the coordinates that are their
+        # own conjugates with their column) and those coordinates' phases
+        cols = pairing_columns(p)
+        self._cols = (*cols, phase[cols[3]])
 
     def complex(self, X: np.ndarray) -> np.ndarray:
         """T X T^H of a real X, by T's columns (two nonzeros at most) rather than two products."""
