@@ -483,3 +483,46 @@ def test_a_failed_sample_of_a_stay_is_recorded_with_its_reason(tmp_path, monkeyp
     assert all(r == "ValueError: refused here (test)" for r in inst.sample_failure_reason.values[bad])
     assert not any(inst.sample_failure_reason.values[~bad])
     assert float(inst.probability) == (inst.gallops_below_design.values == 1).sum() / (4 - bad.sum())
+
+
+TWIN_CABLES = """\
+# source: test stays of gallopkit's test suite (illustrative): C and its mirror C2, D its own damper
+id,length [m],tension [N],mass_per_length [kg/m],width [m],inclination [deg],anchorage_height [m],damper_position,damper_coefficient
+C,70.0,1.8e6,45.0,0.16,60.0,10.0,,
+C2,70.0,1.8e6,45.0,0.16,60.0,10.0,,
+D,70.0,1.8e6,45.0,0.16,60.0,10.0,0.03,60000
+"""
+
+
+def test_identical_stays_are_computed_once_with_the_bytes_of_each(tmp_path, monkeypatch):
+    """Twins (the same cable row and own damper) take a copy of one computation, equal to the
+    twin's own; a twin of a failed stay is computed on its own (its reason names it)."""
+    from gallopkit.scaleout.bridges import run
+
+    b = load_bridge(write_bridge(tmp_path, cables=TWIN_CABLES))
+    assert run.twin_groups(b, range(3)) == {0: [1], 2: []}  # D's own damper makes it another stay
+    real, calls = run.solve_stay, []
+
+    def counted(bridge, i):
+        calls.append(bridge.stays[i].id)
+        return real(bridge, i)
+
+    monkeypatch.setattr(run, "solve_stay", counted)
+    ds = run_bridge(b, workers=0)
+    assert calls == ["C", "D"]
+    alone = real(b, 1)  # the twin computed on its own: the same arrays, bit for bit
+    for name, value in alone.items():  # (one case: the dataset drops its axis)
+        got = ds[name].isel(cable=1).values
+        np.testing.assert_array_equal(got, np.reshape(value, got.shape), err_msg=name)
+    calls.clear()
+
+    def fails_on_c(bridge, i):
+        calls.append(bridge.stays[i].id)
+        if bridge.stays[i].id == "C":
+            raise ValueError("stay C cannot be resolved (test)")
+        return real(bridge, i)
+
+    monkeypatch.setattr(run, "solve_stay", fails_on_c)
+    ds = run_bridge(b, workers=0)
+    assert calls == ["C", "D", "C2"] and list(ds.status.values) == [1, 0, 0]
+    np.testing.assert_array_equal(ds.critical_wind_speed.isel(cable=1).values, alone["critical_wind_speed"][0])

@@ -10,11 +10,19 @@ once to ``OUTPUT.partial/`` (one checksummed slab a stay, the store of
 interrupted run keeps the stays it finished: ``resume=True`` continues from them, and
 the file is then the same, byte for byte, as that of an uninterrupted run. A stay whose
 computation raises is recorded (``status`` 1, ``failure_reason``) and the others complete.
+
+Stays whose inputs are identical (the mirrored stays of a symmetric bridge: the same cable row
+and the same own damper, the other sections being shared) are computed once
+(:func:`twin_groups`): a stay's arrays depend on nothing else, so its twins take a copy of them,
+the same bytes as computing each. A stay that failed is not copied: each twin is then computed
+on its own (a failure's reason may name its stay).
 """
 from __future__ import annotations
 
 import dataclasses
+import json
 import os
+from collections import deque
 import sys
 from pathlib import Path
 
@@ -35,7 +43,7 @@ from gallopkit.scaleout.bridges.stay import STAY_VARIABLES, checked_mask, failed
 from gallopkit.scaleout.bridges.fragility import (DAMPER_STATES, FRAGILITY_VARIABLES, bridge_samples, bridge_variables,
                                                   check_samples, failed_fragility, stay_fragility)
 
-__all__ = ["run_bridge", "bridge_dataset", "summary_rows", "summary_text", "summary_header", "summary_line",
+__all__ = ["run_bridge", "bridge_dataset", "twin_groups", "summary_rows", "summary_text", "summary_header", "summary_line",
            "stay_row", "id_width"]
 
 #: Stays in flight per worker.
@@ -147,6 +155,19 @@ def run_bridge(bridge: Bridge, *, output=None, workers: int | None = None, sched
         return ds
 
 
+def twin_groups(bridge: Bridge, todo) -> dict[int, list[int]]:
+    """The stays of `todo` whose inputs are identical, grouped: {first stay: the others, in
+    order}. A stay's arrays (:func:`solve_stay`, and its fragility) are a function of its cable
+    row, its own damper and the bridge's shared sections alone; its id and table line enter
+    only a failure's reason."""
+    groups: dict[str, list[int]] = {}
+    for i in todo:
+        s = bridge.stays[i]
+        key = json.dumps([s.cable, s.damper_position, s.damper_coefficient], sort_keys=True, default=repr)
+        groups.setdefault(key, []).append(i)
+    return {g[0]: g[1:] for g in groups.values()}
+
+
 def _compute(bridge: Bridge, store, workers, scheduler, progress, on_stay=None) -> list[dict]:
     n = len(bridge.stays)
     done: dict[int, dict] = {}
@@ -161,14 +182,14 @@ def _compute(bridge: Bridge, store, workers, scheduler, progress, on_stay=None) 
             else:
                 done[k] = None  # read again when the file is written, one stay at a time
     todo = [i for i in range(n) if i not in done]
+    twins = twin_groups(bridge, todo)
     bar = None
     if progress:
         from tqdm.auto import tqdm
 
         bar = tqdm(total=n, initial=n - len(todo), unit="stay", desc="bridge", file=sys.stderr)
 
-    def keep(i, res):
-        res = {k: np.asarray(v) for k, v in res.items()}
+    def record(i, res):
         if store is not None:
             store.store(i, res)  # on disk at once: an interruption keeps it
             done[i] = None  # loaded again at the end: the client holds no more than the stays in flight
@@ -179,12 +200,25 @@ def _compute(bridge: Bridge, store, workers, scheduler, progress, on_stay=None) 
         if on_stay is not None:
             on_stay(i, res)
 
+    def keep(i, res) -> list[int]:
+        """Record stay `i` and its twins; the twins still to compute (those of a failed stay)."""
+        res = {k: np.asarray(v) for k, v in res.items()}
+        record(i, res)
+        others = twins.pop(i, [])
+        if int(res["status"]) != 0:
+            return others  # each computed on its own
+        for j in others:
+            record(j, {k: v.copy() for k, v in res.items()})
+        return []
+
     try:
         if workers == 0 and scheduler is None:
-            for i in todo:
-                keep(i, _safe(bridge, i))
-        elif todo:
-            _distributed(bridge, todo, workers, scheduler, keep)
+            queue = deque(twins)
+            while queue:
+                i = queue.popleft()
+                queue.extend(keep(i, _safe(bridge, i)))
+        elif twins:
+            _distributed(bridge, list(twins), workers, scheduler, keep)
     finally:
         if bar is not None:
             bar.close()
@@ -297,8 +331,8 @@ def _distributed(bridge, todo, workers, scheduler, keep) -> None:
             except Exception as exc:  # noqa: BLE001 - a worker died under this stay
                 res = _failed(bridge, f"{type(exc).__name__} on the cluster: {exc}")
             fut.release()
-            keep(i, res)
-            if queue:
+            queue.extend(keep(i, res))  # (the twins of a failed stay, to compute on their own)
+            while queue and len(flight) < _PER_WORKER * n_workers + 1:
                 submit()
                 pending.add(list(flight)[-1])
     finally:
