@@ -168,6 +168,13 @@ def twin_groups(bridge: Bridge, todo) -> dict[int, list[int]]:
     return {g[0]: g[1:] for g in groups.values()}
 
 
+def _copyable(res: dict) -> bool:
+    """A stay's arrays hold for its twins: it did not fail, nor did any of its samples (a
+    failure's reason may name the stay; a state not computed for want of a damper does not)."""
+    reasons = np.asarray(res.get("sample_failure_reason", np.array([], "<U1"))).ravel()
+    return int(res["status"]) == 0 and all(r == "" or r.startswith("not computed") for r in reasons.tolist())
+
+
 def _compute(bridge: Bridge, store, workers, scheduler, progress, on_stay=None) -> list[dict]:
     n = len(bridge.stays)
     done: dict[int, dict] = {}
@@ -205,7 +212,7 @@ def _compute(bridge: Bridge, store, workers, scheduler, progress, on_stay=None) 
         res = {k: np.asarray(v) for k, v in res.items()}
         record(i, res)
         others = twins.pop(i, [])
-        if int(res["status"]) != 0:
+        if not _copyable(res):
             return others  # each computed on its own
         for j in others:
             record(j, {k: v.copy() for k, v in res.items()})
