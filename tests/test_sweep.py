@@ -319,3 +319,25 @@ def test_workers_drop_only_the_shutdown_heartbeat_record():
     assert not _shutdown_heartbeat(record("Failed to communicate with scheduler during heartbeat."))
     assert _shutdown_heartbeat(record("Compute Failed"))
     assert _shutdown_heartbeat(record("Worker stream died during communication"))
+
+
+def test_our_workers_keep_glibcs_malloc_thresholds(monkeypatch):
+    """The workers of a LocalCluster of our own are spawned without dask's MALLOC_TRIM_THRESHOLD_
+    (the other variables kept), and the caller's dask configuration is left as it was."""
+    import dask
+    import distributed
+
+    from gallopkit.scaleout import cluster
+
+    seen = {}
+
+    def fake(**kwargs):
+        seen.update(dask.config.get("distributed.nanny.pre-spawn-environ"))
+        return "cluster"
+
+    monkeypatch.setattr(distributed, "LocalCluster", fake)
+    before = dict(dask.config.get("distributed.nanny.pre-spawn-environ"))
+    assert cluster.local_cluster(2) == "cluster"
+    assert "MALLOC_TRIM_THRESHOLD_" not in seen
+    assert seen == {k: v for k, v in before.items() if k != "MALLOC_TRIM_THRESHOLD_"}
+    assert dask.config.get("distributed.nanny.pre-spawn-environ") == before

@@ -30,7 +30,13 @@ def local_cluster(n_workers: int):
 
     if n_workers < 1:
         raise ParameterError(f"workers = {n_workers}: must be >= 1")
-    with dask.config.set({"distributed.admin.log-length": 100, "distributed.admin.low-level-log-length": 100}):
+    # dask sets MALLOC_TRIM_THRESHOLD_=65536 in its workers (memory back to the OS at once):
+    # our tasks make many small short-lived arrays, and a stay cost about 14 % more CPU with it
+    # (measured on a stay of the example bridge, the README's issue-24 table): glibc's own thresholds, as in this process
+    spawn_env = {k: v for k, v in dask.config.get("distributed.nanny.pre-spawn-environ", {}).items()
+                 if k != "MALLOC_TRIM_THRESHOLD_"}
+    with dask.config.set({"distributed.admin.log-length": 100, "distributed.admin.low-level-log-length": 100,
+                          "distributed.nanny.pre-spawn-environ": spawn_env}):
         return LocalCluster(n_workers=n_workers, threads_per_worker=1, processes=True, dashboard_address=":0",
                             env=_SINGLE_THREAD, preload=["gallopkit.scaleout.cluster"])
 
