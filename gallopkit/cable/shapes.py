@@ -15,9 +15,23 @@ from numpy.polynomial.legendre import leggauss as _leggauss
 __all__ = ["mode_shapes", "quadrature", "with_inherent_damping"]
 
 
+#: Beyond this Im w, e^{iw} (about 1e-130) is near underflow: :func:`_sin_ratio` keeps two exponentials.
+_SIN_RATIO_FAR = 300.0
+
+
 def _sin_ratio(w1, w2):
-    """sin(w1)/sin(w2) for Im w >= 0, overflow-free: e^{-i(w1-w2)} (1-e^{2iw1})/(1-e^{2iw2})."""
-    return np.exp(-1j * (w1 - w2)) * (1.0 - np.exp(2j * w1)) / (1.0 - np.exp(2j * w2))
+    """sin(w1)/sin(w2) for Im w >= 0, overflow-free: e^{-i(w1-w2)} (1-e^{2iw1})/(1-e^{2iw2}).
+
+    With :math:`E = e^{iw}` (:math:`|E| \\le 1`) this is :math:`(E_2/E_1)(1-E_1^2)/(1-E_2^2)`:
+    one complex exponential an entry instead of two, while every Im w lies in
+    [0, _SIN_RATIO_FAR] (then neither E underflows); the two-exponential form otherwise."""
+    w1, w2 = np.asarray(w1), np.asarray(w2)
+    lo = min(w1.imag.min(initial=0.0), w2.imag.min(initial=0.0))
+    hi = max(w1.imag.max(initial=0.0), w2.imag.max(initial=0.0))
+    if lo < 0.0 or hi > _SIN_RATIO_FAR:
+        return np.exp(-1j * (w1 - w2)) * (1.0 - np.exp(2j * w1)) / (1.0 - np.exp(2j * w2))
+    e1, e2 = np.exp(1j * w1), np.exp(1j * w2)
+    return (e2 / e1) * (1.0 - e1 * e1) / (1.0 - e2 * e2)
 
 
 def mode_shapes(zeta, theta, a, node=None):
@@ -43,12 +57,19 @@ def mode_shapes(zeta, theta, a, node=None):
     zeta = np.asarray(zeta, dtype=float)[:, None]
     theta = np.asarray(theta, dtype=complex)[None, :]
     if a is None:
+        if not np.any(theta.imag):  # the taut string's real wavenumbers: the real sine
+            return np.sin(theta.real * zeta).astype(complex)
         return np.sin(theta * zeta)
     left = zeta[:, 0] <= a
+    k = int(np.count_nonzero(left))
+    if left[:k].all():  # the stations in order along the cable (a quadrature's): two slices
+        left, right = slice(0, k), slice(k, None)
+    else:
+        right = ~left
     phi = np.empty((zeta.shape[0], theta.shape[1]), complex)
     with np.errstate(all="ignore"):  # each side of the damper evaluated where it applies
         phi[left] = _sin_ratio(theta * zeta[left], theta * a)
-        phi[~left] = _sin_ratio(theta * (1.0 - zeta[~left]), theta * (1.0 - a))
+        phi[right] = _sin_ratio(theta * (1.0 - zeta[right]), theta * (1.0 - a))
     if node is not None and np.any(node):
         node = np.asarray(node, bool)
         phi[:, node] = np.sin(theta[:, node].real * zeta)
