@@ -342,3 +342,18 @@ def test_localised_root_far_up_the_axis():
     e1 = (eta - 2.0) / (eta + 2.0)
     expected = (math.pi - 1j * math.log(abs(e1))) / 1.0  # 2 i a theta = ln E1, a = 1/2
     assert theta[0] == pytest.approx(expected, rel=1e-9)
+
+
+def test_sin_ratio_one_exponential_matches_the_sines():
+    """The shapes' sin(w1)/sin(w2) (one exponential an entry) against numpy's complex sines
+    where they do not overflow (Im w < 30), and finite beyond _SIN_RATIO_FAR (two exponentials)."""
+    from gallopkit.cable.shapes import _SIN_RATIO_FAR, _sin_ratio
+
+    rng = np.random.default_rng(7)
+    w2 = rng.uniform(0.1, 60.0, 40) + 1j * rng.uniform(0.0, 25.0, 40)
+    w1 = w2 * rng.uniform(0.0, 1.0, (50, 1))  # a station between the end (0) and the damper (w2)
+    exact = np.sin(w1) / np.sin(w2)
+    assert np.abs(_sin_ratio(w1, w2) - exact).max() < 1e-12 * np.abs(exact).max()
+    far = np.array([2.0 + 1j * (_SIN_RATIO_FAR + 50.0)])
+    got = _sin_ratio(0.5 * far, far)  # sin(w/2)/sin(w) ~ e^{-i w/2}: |.| = e^{-Im w/2}
+    assert np.isfinite(got).all() and np.isclose(abs(got[0]), np.exp(-0.5 * far.imag[0]), rtol=1e-12, atol=0.0)

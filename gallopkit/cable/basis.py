@@ -94,11 +94,22 @@ class PlaneFrame:
         self.kinks = list(modes.kinks)
         self.kmax = modes.kmax
         self.length = modes.length
+        # along x or y the scalar shapes of psi are the modes' own, exactly (a product with 1)
+        self._principal = bool(np.count_nonzero(self.unit) == 1 and np.abs(self.unit).max() == 1.0)
+        self._last = None  # (psi, phi) of the last vector_shape, psi read-only
 
     def vector_shape(self, z):
-        return self.unit[None, :, None] * self.modes.shape(z)[:, None, :]
+        phi = self.modes.shape(z)
+        psi = self.unit[None, :, None] * phi[:, None, :]
+        if self._principal:
+            psi.flags.writeable = False
+            self._last = (psi, phi)
+        return psi
 
     def _scalar(self, psi):
+        last = getattr(self, "_last", None)  # (a subclass may build its shapes otherwise)
+        if last is not None and last[0] is psi:  # this frame's own shapes, unchanged (read-only)
+            return last[1]
         return np.einsum("zak,a->zk", psi, self.unit)
 
     def gram(self, w, psi):
@@ -267,10 +278,11 @@ class ModalBasis:
                 own[id(f)] = f.vector_shape(z)
                 if w is not None:
                     grams[id(f)] = f.gram(w, own[id(f)])
-            v = own[id(f)][:, :, mask]
+            every = bool(mask.all())
+            v = own[id(f)] if every else own[id(f)][:, :, mask]
             psi[:, :, sl] = np.conj(v) if c else v
             if w is not None:
-                Mb = grams[id(f)][np.ix_(mask, mask)]
+                Mb = grams[id(f)] if every else grams[id(f)][np.ix_(mask, mask)]
                 M[sl, sl] = np.conj(Mb) if c else Mb
         for a in (psi, M):
             if a is not None:
