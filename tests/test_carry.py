@@ -68,3 +68,15 @@ def test_critical_speeds_with_every_carried_root_continued_are_the_cold_ones(mon
     for c, w in zip(cold, got):
         assert (c.system_mode, c.structural_mode, c.plane) == (w.system_mode, w.structural_mode, w.plane)
         assert w.speed == pytest.approx(c.speed, rel=1e-9)
+
+
+def test_string_modes_are_shared_inside_a_carry():
+    """The undamped plane of every point of a map: one set of taut-string modes inside a carry
+    (the same object), with the eigenvalues of the modes built outside it."""
+    args = (100.0, 1e6, 60.0, 10, "x", 0.001)
+    alone = gm.string_modes(*args)
+    with carry_roots():
+        first, again = gm.string_modes(*args), gm.string_modes(*args)
+        other = gm.string_modes(100.0, 1e6, 60.0, 12, "x", 0.001)
+    assert again is first and other is not first and other.n_modes == 12
+    assert np.array_equal(first.eigenvalue, alone.eigenvalue)

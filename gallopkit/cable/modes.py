@@ -301,7 +301,8 @@ def carry_roots():
     """Within the block, :func:`band_wavenumbers` and :func:`exact_wavenumbers` start from the
     roots of the previous call with the same d/L, number of modes and side of eta = 2, by
     Newton polish, and identical inputs return the stored result (bit-identical); the
-    exact modes of one plane (:func:`damper_modes`) are reused for identical inputs too.
+    modes of one plane (:func:`damper_modes`, with a damper or without) are reused for identical
+    inputs too.
 
     A warm start is kept only if every root converged, none moved by more than
     :data:`CARRY_MOVE` of its distance to the nearest other root, the roots are distinct,
@@ -625,10 +626,11 @@ def damper_modes(length: float, tension: float, mass_per_length: float, position
     if method not in ("exact", "asymptotic"):
         raise ValueError(f"modal_method = {method!r}: allowed are 'exact' and 'asymptotic'")
     carry = _CARRY.get()
-    if carry is None or position is None:
+    if carry is None:
         return _damper_modes(length, tension, mass_per_length, position, coefficient, n_modes, method, plane,
                              structural_damping_ratio)
-    # inside carry_roots(): identical structure (a yaw loop) gives the same, immutable, modes
+    # inside carry_roots(): identical structure (a yaw loop, the undamped plane of every point of
+    # a map) gives the same, immutable, modes
     key = _modes_key(length, tension, mass_per_length, position, coefficient, n_modes, method, plane,
                      structural_damping_ratio)
     if key not in carry.memo:
@@ -660,7 +662,8 @@ def _damper_modes(length, tension, mass_per_length, position, coefficient, n_mod
 
 
 def _modes_key(length, tension, mass_per_length, position, coefficient, n_modes, method, plane, zs):
-    return ("damper_modes", float(length), float(tension), float(mass_per_length), float(position),
+    return ("damper_modes", float(length), float(tension), float(mass_per_length),
+            None if position is None else float(position),
             float(coefficient), int(n_modes), method, plane, float(zs))
 
 
