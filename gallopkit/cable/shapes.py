@@ -20,7 +20,7 @@ _SIN_RATIO_FAR = 300.0
 
 
 def _sin_ratio(w1, w2):
-    """sin(w1)/sin(w2) for Im w >= 0, overflow-free: e^{-i(w1-w2)} (1-e^{2iw1})/(1-e^{2iw2}).
+    """sin(w1)/sin(w2) for Im w >= 0, overflow-free (docs/theory.md (6a)): e^{-i(w1-w2)} (1-e^{2iw1})/(1-e^{2iw2}).
 
     With :math:`E = e^{iw}` (:math:`|E| \\le 1`) this is :math:`(E_2/E_1)(1-E_1^2)/(1-E_2^2)`:
     one complex exponential an entry instead of two, while every Im w lies in
