@@ -7,10 +7,12 @@ thread everywhere makes every result the same on a laptop, a CI machine and a da
 from __future__ import annotations
 
 import functools
+import threading
 
 __all__ = ["single_blas_thread"]
 
 _controller = None
+_held = threading.local()  # how deep this thread is inside single_blas_thread
 
 
 def _limit():
@@ -23,11 +25,19 @@ def _limit():
 
 
 def single_blas_thread(func):
-    """Run `func` with the BLAS thread pools limited to one thread."""
+    """Run `func` with the BLAS thread pools limited to one thread (a call made inside another
+    such call of the same thread runs as it is: the limit is already held)."""
 
     @functools.wraps(func)
     def wrapper(*args, **kwargs):
-        with _limit():
+        depth = getattr(_held, "depth", 0)
+        if depth:
             return func(*args, **kwargs)
+        _held.depth = 1
+        try:
+            with _limit():
+                return func(*args, **kwargs)
+        finally:
+            _held.depth = 0
 
     return wrapper

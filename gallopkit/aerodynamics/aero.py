@@ -46,14 +46,17 @@ def damping_coefficient_matrix(drag, lift, drag_slope, lift_slope, angle_deg: fl
     ndarray, shape (..., 2, 2)
     """
     cd, cl, dcd, dcl = np.broadcast_arrays(*(np.asarray(v, dtype=float) for v in (drag, lift, drag_slope, lift_slope)))
-    C = np.empty(cd.shape + (2, 2))
-    C[..., 0, 0] = 2.0 * cd
-    C[..., 0, 1] = dcd - cl
-    C[..., 1, 0] = 2.0 * cl
-    C[..., 1, 1] = cd + dcl
+    c00, c01, c10, c11 = 2.0 * cd, dcd - cl, 2.0 * cl, cd + dcl
     b = math.radians(angle_deg)
-    R = np.array([[math.cos(b), -math.sin(b)], [math.sin(b), math.cos(b)]])
-    return R @ C @ R.T
+    c, s = math.cos(b), math.sin(b)
+    # R C R^T entry by entry, R = [[c, -s], [s, c]] (no stacked 2x2 products)
+    p00, p01, p10, p11 = c * c00 - s * c10, c * c01 - s * c11, s * c00 + c * c10, s * c01 + c * c11
+    C = np.empty(cd.shape + (2, 2))
+    C[..., 0, 0] = p00 * c - p01 * s
+    C[..., 0, 1] = p00 * s + p01 * c
+    C[..., 1, 0] = p10 * c - p11 * s
+    C[..., 1, 1] = p10 * s + p11 * c
+    return C
 
 
 def damping_matrix_with_reynolds(drag, lift, drag_slope, lift_slope, drag_re_slope, lift_re_slope,
