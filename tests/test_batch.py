@@ -102,3 +102,39 @@ def test_the_real_assembly_is_the_complex_assembly(monkeypatch, method):
     # what no wind changes is kept per basis (and quadrature), never shared with another basis
     assert _projection(basis, ()) is _projection(basis, ())
     assert _projection(basis, ()) is not _projection(case_basis(p, "full", p.analysis.n_modes), ())
+
+
+@pytest.mark.parametrize("method", ["exact", "asymptotic"])
+def test_the_real_hopf_newton_is_the_complex_newton(monkeypatch, method):
+    """(H6c): the bordered Hopf Newton in the real coordinates (derivative form with exact modes,
+    velocity form with asymptotic ones) converges where the complex pencil (H2') does, in as
+    many steps, to the same U, omega and v (to rounding)."""
+    import gallopkit.galloping.hopf as gh
+
+    p = gallopkit.load_params(PAPER, [f"analysis.modal_method={method}"])
+    sysm = assemble(p, "full")
+    U0 = 1.03 * gallopkit.critical_wind_speed(p, "full").speed
+    lam, V = gb.eig_of(sysm, U0)
+    j = int(np.argmin(np.where(lam.imag > 0, np.abs(lam.real), np.inf)))  # the branch nearest a crossing
+    args = (sysm, U0, float(lam[j].imag), V[:, j], (0.8 * U0, 1.2 * U0))
+    assert gh._transform(sysm) is not None  # the real Newton is the one taken
+    real, k_real = gh.hopf_point(*args)
+    monkeypatch.setattr(gb, "REAL_FORM", False)
+    plain, k_plain = gh.hopf_point(*args)
+    assert real is not None and plain is not None and k_real == k_plain
+    assert real.speed == pytest.approx(plain.speed, rel=1e-13)
+    assert real.frequency == pytest.approx(plain.frequency, rel=1e-13)
+    assert np.abs(real.vector - plain.vector).max() <= 1e-12 * np.abs(plain.vector).max()
+
+
+def test_a_nested_single_blas_thread_takes_no_second_limit(monkeypatch):
+    """An inner call made while the limit is held runs as it is: one limit for the outer call."""
+    import gallopkit._blas as blas
+
+    taken = []
+    real_limit = blas._limit
+    monkeypatch.setattr(blas, "_limit", lambda: taken.append(1) or real_limit())
+    inner = blas.single_blas_thread(lambda: len(taken))
+    outer = blas.single_blas_thread(lambda: (inner(), inner()))
+    assert outer() == (1, 1) and len(taken) == 1
+    assert inner() == 2  # outside: the limit is taken again

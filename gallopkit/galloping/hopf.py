@@ -7,7 +7,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from gallopkit.galloping.batch import run_steps
+from gallopkit.galloping.batch import _transform, run_steps
 from gallopkit.galloping.system import GallopingSystem
 
 __all__ = ["HopfPoint", "hopf_point", "hopf_steps", "HOPF_TOL", "HOPF_MAX_ITER", "HOPF_GROWTH_TOL"]
@@ -79,6 +79,9 @@ def hopf_steps(system: GallopingSystem, speed: float, frequency: float, vector: 
     n = system.size
     v = np.asarray(vector, complex).copy()
     c = v / np.vdot(v, v)  # c^H v0 = 1
+    R = _transform(system) if system.linear else None
+    if R is not None:  # the pencil in the system's real coordinates (docs/theory.md (H6c))
+        return (yield from _real_steps(R, float(speed), float(frequency), v, c, bounds, tol, max_iter))
     U, om = float(speed), float(frequency)
     K = np.zeros((2 * n + 2, 2 * n + 2))
     # the border rows [c^H, 0, 0] (real form) are the same at every step
@@ -126,4 +129,67 @@ def hopf_steps(system: GallopingSystem, speed: float, frequency: float, vector: 
             return None, it
         if abs(d[2 * n]) <= tol * U:
             return HopfPoint(U, om, v, it), it
+    return None, max_iter
+
+
+def _real_steps(R, U: float, om: float, v: np.ndarray, c: np.ndarray, bounds, tol: float, max_iter: int):
+    r"""(H2') in the real coordinates of a system's real form R (docs/theory.md (H6c)): with
+    w = x + iy = T^H v and the border b = T^H c, the pencil's real and imaginary parts are the
+    real :math:`M_r = J_r + U A_r` and :math:`-\omega N_r`, :math:`N_r = I + U B_r`, so the
+    bordered matrix is filled from real products only; the converged vector is T w."""
+    lo, hi = bounds
+    n = R.J.shape[0]
+    T = R.T
+    Th = T.conj().T
+    w = Th @ v
+    b = Th @ c  # b^H w = c^H v
+    xy = np.empty((n, 2))  # [x, y]
+    xy[:, 0], xy[:, 1] = w.real, w.imag
+    K = np.zeros((2 * n + 2, 2 * n + 2))
+    bh = b.conj()
+    K[2 * n, :n], K[2 * n, n:2 * n] = bh.real, -bh.imag
+    K[2 * n + 1, :n], K[2 * n + 1, n:2 * n] = bh.imag, bh.real
+    top, bot = slice(0, n), slice(n, 2 * n)
+    for it in range(1, max_iter + 1):
+        Mr = R.J if R.A is None else R.J + U * R.A
+        if R.B is None:
+            N, Nxy = None, xy
+        else:
+            N = U * R.B
+            N[np.diag_indices(n)] += 1.0
+            Nxy = N @ xy
+        Mxy = Mr @ xy
+        K[top, top], K[bot, bot] = Mr, Mr
+        if N is None:
+            K[top, bot] = 0.0
+            K[top, bot][np.diag_indices(n)] = om
+            K[bot, top] = 0.0
+            K[bot, top][np.diag_indices(n)] = -om
+        else:
+            K[top, bot] = om * N
+            K[bot, top] = -K[top, bot]
+        # dF/dU = (A_r - i w B_r) w,  dF/dw = -i N_r w = N_r y - i N_r x
+        if R.A is not None:
+            gxy = R.A @ xy
+            K[top, 2 * n], K[bot, 2 * n] = gxy[:, 0], gxy[:, 1]
+        else:
+            K[top, 2 * n], K[bot, 2 * n] = 0.0, 0.0
+        if R.B is not None:
+            bxy = R.B @ xy
+            K[top, 2 * n] += om * bxy[:, 1]
+            K[bot, 2 * n] -= om * bxy[:, 0]
+        K[top, 2 * n + 1], K[bot, 2 * n + 1] = Nxy[:, 1], -Nxy[:, 0]
+        r2 = np.vdot(b, xy[:, 0] + 1j * xy[:, 1]) - 1.0
+        rhs = -np.concatenate([Mxy[:, 0] + om * Nxy[:, 1], Mxy[:, 1] - om * Nxy[:, 0], [r2.real, r2.imag]])
+        d = yield ("solve", K, rhs)
+        if d is None or not np.isfinite(d).all():
+            return None, it
+        xy[:, 0] += d[:n]
+        xy[:, 1] += d[n:2 * n]
+        U += d[2 * n]
+        om += d[2 * n + 1]
+        if not lo <= U <= hi:  # (H3): the iterate left the bracket
+            return None, it
+        if abs(d[2 * n]) <= tol * U:
+            return HopfPoint(U, om, T @ (xy[:, 0] + 1j * xy[:, 1]), it), it
     return None, max_iter
