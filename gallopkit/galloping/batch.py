@@ -53,10 +53,11 @@ class RealForm:
     system has no such matrix), so that :math:`S_r(U) = (I + U B_r)^{-1}(J_r + U A_r)`
     (docs/theory.md (H6a)) is one real solve and no complex product."""
 
-    __slots__ = ("T", "J", "A", "B")
+    __slots__ = ("T", "J", "A", "B", "hopf")
 
     def __init__(self, T, J, A=None, B=None):
         self.T, self.J, self.A, self.B = T, J, A, B
+        self.hopf = None  # the real blocks of the Hopf Newton (H6c), formed at its first use
 
     @classmethod
     def of(cls, T, system) -> "RealForm":

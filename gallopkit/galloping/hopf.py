@@ -132,64 +132,75 @@ def hopf_steps(system: GallopingSystem, speed: float, frequency: float, vector: 
     return None, max_iter
 
 
+def _real_blocks(R):
+    """The real 2n x 2n matrices of (H6c), formed once a real form (kept on it): [[J_r, 0], [0, J_r]],
+    [[A_r, 0], [0, A_r]] and [[0, B_r], [-B_r, 0]] (None where A_r or B_r is absent)."""
+    if R.hopf is None:
+        n = R.J.shape[0]
+
+        def block(X, skew=False):
+            if X is None:
+                return None
+            K = np.zeros((2 * n, 2 * n))
+            if skew:
+                K[:n, n:], K[n:, :n] = X, -X
+            else:
+                K[:n, :n], K[n:, n:] = X, X
+            return K
+
+        R.hopf = (block(R.J), block(R.A), block(R.B, skew=True))
+    return R.hopf
+
+
 def _real_steps(R, U: float, om: float, v: np.ndarray, c: np.ndarray, bounds, tol: float, max_iter: int):
     r"""(H2') in the real coordinates of a system's real form R (docs/theory.md (H6c)): with
-    w = x + iy = T^H v and the border b = T^H c, the pencil's real and imaginary parts are the
-    real :math:`M_r = J_r + U A_r` and :math:`-\omega N_r`, :math:`N_r = I + U B_r`, so the
-    bordered matrix is filled from real products only; the converged vector is T w."""
+    w = x + iy = T^H v, z = [x, y] and the border b = T^H c, the pencil's real form is
+    :math:`K_J + U K_A + \omega E + U\omega K_B` (:func:`_real_blocks`, E = [[0, I], [-I, 0]]),
+    so every product is real; the converged vector is T w."""
     lo, hi = bounds
     n = R.J.shape[0]
+    m = 2 * n
+    KJ, KA, KB = _real_blocks(R)
     T = R.T
-    Th = T.conj().T
-    w = Th @ v
-    b = Th @ c  # b^H w = c^H v
-    xy = np.empty((n, 2))  # [x, y]
-    xy[:, 0], xy[:, 1] = w.real, w.imag
-    K = np.zeros((2 * n + 2, 2 * n + 2))
+    w = (v.conj() @ T).conj()  # T^H v
+    b = (c.conj() @ T).conj()  # b^H w = c^H v
+    z = np.concatenate([w.real, w.imag])
+    K = np.zeros((m + 2, m + 2))
     bh = b.conj()
-    K[2 * n, :n], K[2 * n, n:2 * n] = bh.real, -bh.imag
-    K[2 * n + 1, :n], K[2 * n + 1, n:2 * n] = bh.imag, bh.real
-    top, bot = slice(0, n), slice(n, 2 * n)
+    K[m, :n], K[m, n:m] = bh.real, -bh.imag
+    K[m + 1, :n], K[m + 1, n:m] = bh.imag, bh.real
+    Kb = K[:m, :m]
+    diag = np.arange(n)
     for it in range(1, max_iter + 1):
-        Mr = R.J if R.A is None else R.J + U * R.A
-        if R.B is None:
-            N, Nxy = None, xy
+        # dF/dv = K_J + U K_A + w (E + U K_B);  dF/dU = (K_A + w K_B) z;  dF/dw = (E + U K_B) z
+        if KA is None:
+            Kb[...] = KJ
         else:
-            N = U * R.B
-            N[np.diag_indices(n)] += 1.0
-            Nxy = N @ xy
-        Mxy = Mr @ xy
-        K[top, top], K[bot, bot] = Mr, Mr
-        if N is None:
-            K[top, bot] = 0.0
-            K[top, bot][np.diag_indices(n)] = om
-            K[bot, top] = 0.0
-            K[bot, top][np.diag_indices(n)] = -om
+            np.add(KJ, U * KA, out=Kb)
+        if KB is not None:
+            Kb += (U * om) * KB
+        Kb[diag, diag + n] += om
+        Kb[diag + n, diag] -= om
+        Ez = np.concatenate([z[n:], -z[:n]])
+        if KB is None:
+            g, h = KA @ z, Ez
         else:
-            K[top, bot] = om * N
-            K[bot, top] = -K[top, bot]
-        # dF/dU = (A_r - i w B_r) w,  dF/dw = -i N_r w = N_r y - i N_r x
-        if R.A is not None:
-            gxy = R.A @ xy
-            K[top, 2 * n], K[bot, 2 * n] = gxy[:, 0], gxy[:, 1]
-        else:
-            K[top, 2 * n], K[bot, 2 * n] = 0.0, 0.0
-        if R.B is not None:
-            bxy = R.B @ xy
-            K[top, 2 * n] += om * bxy[:, 1]
-            K[bot, 2 * n] -= om * bxy[:, 0]
-        K[top, 2 * n + 1], K[bot, 2 * n + 1] = Nxy[:, 1], -Nxy[:, 0]
-        r2 = np.vdot(b, xy[:, 0] + 1j * xy[:, 1]) - 1.0
-        rhs = -np.concatenate([Mxy[:, 0] + om * Nxy[:, 1], Mxy[:, 1] - om * Nxy[:, 0], [r2.real, r2.imag]])
+            bz = KB @ z
+            g = om * bz if KA is None else KA @ z + om * bz
+            h = Ez + U * bz
+        K[:m, m], K[:m, m + 1] = g, h
+        r = Kb @ z
+        r2 = np.vdot(b, z[:n] + 1j * z[n:]) - 1.0
+        rhs = np.empty(m + 2)
+        rhs[:m], rhs[m], rhs[m + 1] = -r, -r2.real, -r2.imag
         d = yield ("solve", K, rhs)
         if d is None or not np.isfinite(d).all():
             return None, it
-        xy[:, 0] += d[:n]
-        xy[:, 1] += d[n:2 * n]
-        U += d[2 * n]
-        om += d[2 * n + 1]
+        z += d[:m]
+        U += d[m]
+        om += d[m + 1]
         if not lo <= U <= hi:  # (H3): the iterate left the bracket
             return None, it
-        if abs(d[2 * n]) <= tol * U:
-            return HopfPoint(U, om, T @ (xy[:, 0] + 1j * xy[:, 1]), it), it
+        if abs(d[m]) <= tol * U:
+            return HopfPoint(U, om, T @ (z[:n] + 1j * z[n:]), it), it
     return None, max_iter
