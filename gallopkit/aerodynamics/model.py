@@ -208,6 +208,11 @@ class AerodynamicModel:
                 C = damping_coefficient_matrix(co["drag"], co["lift"], co["drag_slope"], co["lift_slope"],
                                                g.flow_angle)
             return {"profile": profile, "width": width, "C": C}
+        if t is None and self.along is None:  # constants: C is one 2x2 matrix, the same at every z
+            k = self.constants
+            C = np.empty(np.shape(profile) + (2, 2))
+            C[...] = damping_coefficient_matrix(k["drag"], k["lift"], k["drag_slope"], k["lift_slope"], g.flow_angle)
+            return {"profile": profile, "width": np.full(np.shape(profile), self.width), "C": C}
         co = self.coefficients(z)
         C = damping_coefficient_matrix(co["drag"], co["lift"], co["drag_slope"], co["lift_slope"], g.flow_angle)
         return {"profile": profile, "width": co["width"], "C": C}
