@@ -106,9 +106,10 @@ def test_the_real_assembly_is_the_complex_assembly(monkeypatch, method):
 
 @pytest.mark.parametrize("method", ["exact", "asymptotic"])
 def test_the_real_hopf_newton_is_the_complex_newton(monkeypatch, method):
-    """(H6c): the bordered Hopf Newton in the real coordinates (derivative form with exact modes,
-    velocity form with asymptotic ones) converges where the complex pencil (H2') does, in as
-    many steps, to the same U, omega and v (to rounding)."""
+    """(H6c): the Hopf Newton in the real coordinates, one complex bordered solve of size n + 1 a
+    step (derivative form with exact modes, velocity form with asymptotic ones), converges where
+    the 2n + 2 real step of the complex pencil (H2') does, in as many steps, to the same U,
+    omega and v (to rounding)."""
     import gallopkit.galloping.hopf as gh
 
     p = gallopkit.load_params(PAPER, [f"analysis.modal_method={method}"])
@@ -117,7 +118,8 @@ def test_the_real_hopf_newton_is_the_complex_newton(monkeypatch, method):
     lam, V = gb.eig_of(sysm, U0)
     j = int(np.argmin(np.where(lam.imag > 0, np.abs(lam.real), np.inf)))  # the branch nearest a crossing
     args = (sysm, U0, float(lam[j].imag), V[:, j], (0.8 * U0, 1.2 * U0))
-    assert gh._transform(sysm) is not None  # the real Newton is the one taken
+    ask = gh.hopf_steps(*args).send(None)
+    assert ask[1].shape == (sysm.size + 1, sysm.size + 1) and ask[2].shape == (sysm.size + 1, 2)  # (H6c) taken
     real, k_real = gh.hopf_point(*args)
     monkeypatch.setattr(gb, "REAL_FORM", False)
     plain, k_plain = gh.hopf_point(*args)

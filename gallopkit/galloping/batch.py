@@ -7,7 +7,8 @@ its linear algebra as requests:
 - ``("eig", system, U)``, answered with ``(lam, V)``, the eigenpairs of S(U) (in the real
   form (H6) where the coordinates are closed under conjugation);
 - ``("solve", K, rhs)``, a bordered Newton step (H2), answered with the step or None (K
-  singular).
+  singular): K real of size 2n + 2 (H2), or complex of size n + 1 with two right-hand-side
+  columns in the real coordinates (H6c).
 
 :func:`run_steps` drives any number of them: each round it gathers the pending request of
 every live search, solves the eigenproblems of equal size and kind as one stacked
@@ -53,11 +54,10 @@ class RealForm:
     system has no such matrix), so that :math:`S_r(U) = (I + U B_r)^{-1}(J_r + U A_r)`
     (docs/theory.md (H6a)) is one real solve and no complex product."""
 
-    __slots__ = ("T", "J", "A", "B", "hopf")
+    __slots__ = ("T", "J", "A", "B")
 
     def __init__(self, T, J, A=None, B=None):
         self.T, self.J, self.A, self.B = T, J, A, B
-        self.hopf = None  # the real blocks of the Hopf Newton (H6c), formed at its first use
 
     @classmethod
     def of(cls, T, system) -> "RealForm":
@@ -270,23 +270,28 @@ def _real_matrices(items):
 
 
 def _solves(items):
-    """The bordered Newton steps of each (K, rhs), stacked by size; None where K is singular."""
+    """The bordered Newton steps of each (K, rhs), stacked by size, kind (real or complex) and
+    right-hand side (a vector, or columns); None where K is singular."""
     out = [None] * len(items)
     groups: dict = {}
     for i, (K, rhs) in enumerate(items):
-        groups.setdefault(K.shape[0], []).append(i)
-    for members in groups.values():
+        groups.setdefault((K.shape[0], K.dtype.kind, rhs.shape[1:]), []).append(i)
+    for (_, _, cols), members in groups.items():
         for s in range(0, len(members), STACK):
             part = members[s:s + STACK]
             Ks = np.stack([items[i][0] for i in part])
-            bs = np.stack([items[i][1] for i in part])[..., None]
+            bs = np.stack([items[i][1] for i in part])
+            if not cols:
+                bs = bs[..., None]
             try:
-                d = np.linalg.solve(Ks, bs)[..., 0]
+                d = np.linalg.solve(Ks, bs)
+                d = d if cols else d[..., 0]
             except np.linalg.LinAlgError:  # one of them is singular: each alone
                 d = []
                 for k in range(len(part)):
                     try:
-                        d.append(np.linalg.solve(Ks[k:k + 1], bs[k:k + 1])[0, :, 0])
+                        x = np.linalg.solve(Ks[k:k + 1], bs[k:k + 1])[0]
+                        d.append(x if cols else x[:, 0])
                     except np.linalg.LinAlgError:
                         d.append(None)
             for k, i in enumerate(part):

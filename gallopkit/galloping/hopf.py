@@ -132,75 +132,62 @@ def hopf_steps(system: GallopingSystem, speed: float, frequency: float, vector: 
     return None, max_iter
 
 
-def _real_blocks(R):
-    """The real 2n x 2n matrices of (H6c), formed once a real form (kept on it): [[J_r, 0], [0, J_r]],
-    [[A_r, 0], [0, A_r]] and [[0, B_r], [-B_r, 0]] (None where A_r or B_r is absent)."""
-    if R.hopf is None:
-        n = R.J.shape[0]
-
-        def block(X, skew=False):
-            if X is None:
-                return None
-            K = np.zeros((2 * n, 2 * n))
-            if skew:
-                K[:n, n:], K[n:, :n] = X, -X
-            else:
-                K[:n, :n], K[n:, n:] = X, X
-            return K
-
-        R.hopf = (block(R.J), block(R.A), block(R.B, skew=True))
-    return R.hopf
-
-
 def _real_steps(R, U: float, om: float, v: np.ndarray, c: np.ndarray, bounds, tol: float, max_iter: int):
     r"""(H2') in the real coordinates of a system's real form R (docs/theory.md (H6c)): with
-    w = x + iy = T^H v, z = [x, y] and the border b = T^H c, the pencil's real form is
-    :math:`K_J + U K_A + \omega E + U\omega K_B` (:func:`_real_blocks`, E = [[0, I], [-I, 0]]),
-    so every product is real; the converged vector is T w."""
+    w = x + iy = T^H v and the border b = T^H c, the pencil is :math:`M_r - i\omega N_r` with the
+    real :math:`M_r = J_r + U A_r`, :math:`N_r = I + U B_r`, and the real step of (H2') is one
+    complex bordered solve of size n + 1 with two right-hand sides, U and omega kept real by
+    (H6c); the converged vector is T w."""
     lo, hi = bounds
     n = R.J.shape[0]
-    m = 2 * n
-    KJ, KA, KB = _real_blocks(R)
     T = R.T
     w = (v.conj() @ T).conj()  # T^H v
     b = (c.conj() @ T).conj()  # b^H w = c^H v
-    z = np.concatenate([w.real, w.imag])
-    K = np.zeros((m + 2, m + 2))
-    bh = b.conj()
-    K[m, :n], K[m, n:m] = bh.real, -bh.imag
-    K[m + 1, :n], K[m + 1, n:m] = bh.imag, bh.real
-    Kb = K[:m, :m]
+    xy = np.empty((n, 2))  # [x, y]
+    xy[:, 0], xy[:, 1] = w.real, w.imag
+    C = np.zeros((n + 1, n + 1), complex)
+    C[n, :n] = b.conj()
+    Cr, Ci = C.real[:n, :n], C.imag[:n, :n]  # views: the pencil's real and imaginary parts
     diag = np.arange(n)
+    rhs = np.zeros((n + 1, 2), complex)
     for it in range(1, max_iter + 1):
-        # dF/dv = K_J + U K_A + w (E + U K_B);  dF/dU = (K_A + w K_B) z;  dF/dw = (E + U K_B) z
-        if KA is None:
-            Kb[...] = KJ
+        Mr = R.J if R.A is None else R.J + U * R.A
+        Cr[...] = Mr
+        if R.B is None:
+            Ci[diag, diag] = -om  # -w N_r = -w I (the rest stays 0)
+            Nxy = xy
         else:
-            np.add(KJ, U * KA, out=Kb)
-        if KB is not None:
-            Kb += (U * om) * KB
-        Kb[diag, diag + n] += om
-        Kb[diag + n, diag] -= om
-        Ez = np.concatenate([z[n:], -z[:n]])
-        if KB is None:
-            g, h = KA @ z, Ez
-        else:
-            bz = KB @ z
-            g = om * bz if KA is None else KA @ z + om * bz
-            h = Ez + U * bz
-        K[:m, m], K[:m, m + 1] = g, h
-        r = Kb @ z
-        r2 = np.vdot(b, z[:n] + 1j * z[n:]) - 1.0
-        rhs = np.empty(m + 2)
-        rhs[:m], rhs[m], rhs[m + 1] = -r, -r2.real, -r2.imag
-        d = yield ("solve", K, rhs)
-        if d is None or not np.isfinite(d).all():
+            bxy = R.B @ xy
+            np.multiply(R.B, -om * U, out=Ci)
+            Ci[diag, diag] -= om
+            Nxy = xy + U * bxy
+        # dF/dU = (A_r - i w B_r) w
+        gxy = np.zeros((n, 2)) if R.A is None else R.A @ xy
+        if R.B is not None:
+            gxy[:, 0] += om * bxy[:, 1]
+            gxy[:, 1] -= om * bxy[:, 0]
+        C[:n, n].real, C[:n, n].imag = gxy[:, 0], gxy[:, 1]
+        Mxy = Mr @ xy
+        r2 = np.vdot(b, xy[:, 0] + 1j * xy[:, 1]) - 1.0
+        # right-hand sides: -[F; b^H w - 1] and [dF/dw; 0], dF/dw = -i N_r w = N_r y - i N_r x
+        rhs[:n, 0].real, rhs[:n, 0].imag = -(Mxy[:, 0] + om * Nxy[:, 1]), -(Mxy[:, 1] - om * Nxy[:, 0])
+        rhs[n, 0] = -r2
+        rhs[:n, 1].real, rhs[:n, 1].imag = Nxy[:, 1], -Nxy[:, 0]
+        sol = yield ("solve", C, rhs)
+        if sol is None or not np.isfinite(sol).all() or sol[n, 1].imag == 0.0:
             return None, it
-        z += d[:m]
-        U += d[m]
-        om += d[m + 1]
+        # (H6c): C [p, a] = rhs_1 and C [q, e] = rhs_2; the real dw keeps dU = a - dw e real
+        dom = sol[n, 0].imag / sol[n, 1].imag
+        dU = sol[n, 0].real - dom * sol[n, 1].real
+        dw = sol[:n, 0] - dom * sol[:n, 1]
+        if not (np.isfinite(dom) and np.isfinite(dU)):
+            return None, it
+        xy[:, 0] += dw.real
+        xy[:, 1] += dw.imag
+        U += dU
+        om += dom
         if not lo <= U <= hi:  # (H3): the iterate left the bracket
             return None, it
-        if abs(d[m]) <= tol * U:
-            return HopfPoint(U, om, T @ (z[:n] + 1j * z[n:]), it), it
+        if abs(dU) <= tol * U:
+            return HopfPoint(U, om, T @ (xy[:, 0] + 1j * xy[:, 1]), it), it
     return None, max_iter
