@@ -217,6 +217,16 @@ class AerodynamicModel:
         C = damping_coefficient_matrix(co["drag"], co["lift"], co["drag_slope"], co["lift_slope"], g.flow_angle)
         return {"profile": profile, "width": co["width"], "C": C}
 
+    def separable(self, z) -> tuple[np.ndarray, float, np.ndarray] | None:
+        r"""For constant coefficients, :meth:`flow` apart: (:math:`\chi_U(z)\,b`, :math:`\sin\Phi`,
+        the 2x2 C of every z), profile times width being their product, the first the same for
+        every wind direction; None where C varies along the cable or with the speed (a table)."""
+        if self.table is not None or self.along is not None:
+            return None
+        g, k = self.geometry, self.constants
+        C = damping_coefficient_matrix(k["drag"], k["lift"], k["drag_slope"], k["lift_slope"], g.flow_angle)
+        return self.profile.shape(z) * self.width, float(g.normal_fraction), C
+
     def damping_density(self, z, wind_speed: float | None = None) -> np.ndarray:
         r""":math:`\tfrac12\rho\chi_U\sin\Phi\,b\,\mathbf C` per unit reference wind speed at z [m],
         shape (nz, 2, 2) (:meth:`flow`; at `wind_speed` for a Reynolds-dependent table)."""

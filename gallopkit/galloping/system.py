@@ -300,7 +300,8 @@ class _Projection:
     under conjugation, its real coordinates (docs/theory.md (H6b)): T, the real shapes
     R = psi T, the real T^T G T (inverted) and T^H J T. Built once for all the yaws of a basis."""
 
-    __slots__ = ("z", "wq", "shapes", "gram", "norms", "flat", "T", "R", "Ginv_r", "J_r", "_cols", "__weakref__")
+    __slots__ = ("z", "wq", "shapes", "gram", "norms", "flat", "T", "R", "Ginv_r", "J_r", "_cols", "_moments",
+                 "__weakref__")
 
     def __init__(self, co: ModalBasis, stations):
         self.z, self.wq = co.quadrature(stations)
@@ -309,7 +310,25 @@ class _Projection:
         self.norms.flags.writeable = False  # shared by the systems of the basis
         self.flat = self.shapes.reshape(-1, co.size)  # (nz * 2, n): the planes' components of each point
         self.T = self.R = self.Ginv_r = self.J_r = None
+        self._moments: dict = {}
         self._real(co)
+
+    def moments(self, density: np.ndarray) -> np.ndarray:
+        r""":math:`R_a^T \operatorname{diag}(d) R_b` of the real shapes' planes a, b for the quadrature
+        weights d (docs/theory.md (H6d)), shape (2, 2, n, n); kept for the last few d (a bridge
+        stay's yaws share one)."""
+        key = density.tobytes()
+        hit = self._moments.get(key)
+        if hit is None:
+            n = self.R.shape[1]
+            R3 = self.R.reshape(-1, 2, n)
+            DR = R3 * density[:, None, None]
+            hit = np.stack([np.stack([R3[:, a].T @ DR[:, b] for b in range(2)]) for a in range(2)])
+            hit.flags.writeable = False
+            if len(self._moments) >= 4:
+                self._moments.pop(next(iter(self._moments)))
+            self._moments[key] = hit
+        return hit
 
     def _real(self, co: ModalBasis):
         from gallopkit.galloping.batch import CONJUGATE_RTOL, conjugate_permutation, pairing_columns, pairing_transform
@@ -425,12 +444,20 @@ def assemble_system(case: str, basis: ModalBasis, aero: Aerodynamics,
         zero = np.zeros((co.size, co.size), complex)
         return GallopingSystem(case, co, Lam, zero, zero, norms, None, J, phi_at=phi_at, gram=gram,
                                derivative_form=bool(co.complete), search_from=u_lo)
-    W = _aero_weights(aero, z, wq)
     from gallopkit.galloping import batch
 
-    if (batch.REAL_FORM and pr.T is not None and W.dtype.kind == "f"
-            and case not in _DROPPED_PLANES + _DROPPED_MODES):
-        return _real_system(case, co, Lam, J, pr, W, norms)
+    real = batch.REAL_FORM and pr.T is not None and case not in _DROPPED_PLANES + _DROPPED_MODES
+    separable = getattr(aero, "separable", None) if real else None
+    parts = None if separable is None else separable(z)
+    if parts is not None:  # (H6d): R^T Q R from the basis's moments of the wind's profile
+        density, factor, C = parts
+        Q = pr.moments(0.5 * aero.air_density * density * wq)
+        return _real_system(case, co, Lam, J, pr, pr.Ginv_r @ (factor * np.einsum("ab,abkl->kl", C, Q)), norms)
+    W = _aero_weights(aero, z, wq)
+    if real and W.dtype.kind == "f":
+        n = co.size
+        WR = (W @ pr.R.reshape(-1, 2, n)).reshape(-1, n)
+        return _real_system(case, co, Lam, J, pr, pr.Ginv_r @ (pr.R.T @ WR), norms)
     Phi = project(W)
     # G^-1 Phi_hat; with a near-defective pair G and J have 2x2 blocks (docs: theory)
     GinvPhi = Phi / co.g[:, None] if J is None else np.linalg.solve(gram, Phi)
@@ -442,18 +469,15 @@ def assemble_system(case: str, basis: ModalBasis, aero: Aerodynamics,
     return GallopingSystem(case, co, Lam, A, Phi, norms, None, J)
 
 
-def _real_system(case, co, Lam, J, pr: _Projection, W, norms) -> GallopingSystem:
+def _real_system(case, co, Lam, J, pr: _Projection, B_r, norms) -> GallopingSystem:
     r"""The system of a basis closed under conjugation, assembled in its real coordinates
-    (docs/theory.md (H6b)): :math:`R^T W R` of the real shapes R = psi T is real, and
-    :math:`B_r = (T^T G T)^{-1} R^T W R = T^H G^{-1}\hat\Phi T`; the complex
+    (docs/theory.md (H6b)) from :math:`B_r = (T^T G T)^{-1} R^T Q R = T^H G^{-1}\hat\Phi T`, the
+    real shapes R = psi T (:math:`R^T Q R` by (H6d) for constant coefficients); the complex
     :math:`G^{-1}\hat\Phi = T B_r T^H` follows (T unitary), :math:`\hat\Phi` from it by G, and the
     system carries its real form (H6a) from the start."""
     from gallopkit.galloping.batch import RealForm
 
-    n = co.size
-    WR = (W @ pr.R.reshape(-1, 2, n)).reshape(-1, n)
-    B_r = pr.Ginv_r @ (pr.R.T @ WR)  # (T^T G T)^-1 T^T Phi_hat T = T^H G^-1 Phi_hat T
-    GinvPhi = pr.complex(B_r)
+    GinvPhi = pr.complex(B_r)  # B_r = (T^T G T)^-1 T^T Phi_hat T = T^H G^-1 Phi_hat T
     Phi = co.g[:, None] * GinvPhi if J is None else pr.gram @ GinvPhi
     T = pr.T
     if co.complete:  # the derivative form, as in assemble_system
