@@ -90,16 +90,19 @@ def test_the_real_assembly_is_the_complex_assembly(monkeypatch, method):
     real = assemble(p, "full", basis=basis)
     other_yaw = assemble(with_yaw(p, 60.0), "full", basis=basis)
     assert real._real_form is not None and other_yaw.coords is not real.coords
-    assert len(_projection(basis, ())._moments) == 1  # (H6d): both yaws from the basis's one set of moments
+    moments = list(_projection(basis, ())._moments.values())
+    assert len(moments) == 1 and moments[0] is not None  # (H6d): the second yaw from the basis's moments
     assert basis.g is g_before and np.array_equal(basis.eigenvalue, lam_before)
     monkeypatch.setattr(gb, "REAL_FORM", False)
     plain = assemble(p, "full", basis=basis)
     assert not hasattr(plain, "_real_form")
+    plain_yaw = assemble(with_yaw(p, 60.0), "full", basis=basis)
     for name in ("A", "B", "Phi_hat"):
-        x, y = getattr(real, name), getattr(plain, name)
-        assert (x is None) == (y is None)
-        if y is not None:
-            assert np.abs(x - y).max() <= 1e-13 * max(np.abs(y).max(), 1e-300), name
+        for r, c in ((real, plain), (other_yaw, plain_yaw)):  # the product over the nodes; (H6d)
+            x, y = getattr(r, name), getattr(c, name)
+            assert (x is None) == (y is None)
+            if y is not None:
+                assert np.abs(x - y).max() <= 1e-13 * max(np.abs(y).max(), 1e-300), name
     # what no wind changes is kept per basis (and quadrature), never shared with another basis
     assert _projection(basis, ()) is _projection(basis, ())
     assert _projection(basis, ()) is not _projection(case_basis(p, "full", p.analysis.n_modes), ())

@@ -313,20 +313,24 @@ class _Projection:
         self._moments: dict = {}
         self._real(co)
 
-    def moments(self, density: np.ndarray) -> np.ndarray:
-        r""":math:`R_a^T \operatorname{diag}(d) R_b` of the real shapes' planes a, b for the quadrature
-        weights d (docs/theory.md (H6d)), shape (2, 2, n, n); kept for the last few d (a bridge
-        stay's yaws share one)."""
+    def moments(self, density: np.ndarray) -> np.ndarray | None:
+        r""":math:`M_{ab} = R_a^T \operatorname{diag}(d) R_b` of the real shapes' planes a, b for the
+        quadrature weights d (docs/theory.md (H6d)), shape (2, 2, n, n), from the second system
+        with these d on (None at the first: the product over the nodes is then cheaper); kept for
+        the last few d (a bridge stay's yaws share one)."""
         key = density.tobytes()
-        hit = self._moments.get(key)
-        if hit is None:
-            n = self.R.shape[1]
-            R3 = self.R.reshape(-1, 2, n)
-            DR = R3 * density[:, None, None]
-            hit = np.stack([np.stack([R3[:, a].T @ DR[:, b] for b in range(2)]) for a in range(2)])
-            hit.flags.writeable = False
+        hit = self._moments.get(key, False)
+        if hit is False:  # first sighting: remembered, not formed
             if len(self._moments) >= 4:
                 self._moments.pop(next(iter(self._moments)))
+            self._moments[key] = None
+            return None
+        if hit is None:
+            R3 = self.R.reshape(-1, 2, self.R.shape[1])
+            DR = R3 * density[:, None, None]
+            m00, m01, m11 = R3[:, 0].T @ DR[:, 0], R3[:, 0].T @ DR[:, 1], R3[:, 1].T @ DR[:, 1]
+            hit = np.stack([np.stack([m00, m01]), np.stack([m01.T, m11])])  # M_10 = M_01^T
+            hit.flags.writeable = False
             self._moments[key] = hit
         return hit
 
@@ -449,10 +453,10 @@ def assemble_system(case: str, basis: ModalBasis, aero: Aerodynamics,
     real = batch.REAL_FORM and pr.T is not None and case not in _DROPPED_PLANES + _DROPPED_MODES
     separable = getattr(aero, "separable", None) if real else None
     parts = None if separable is None else separable(z)
-    if parts is not None:  # (H6d): R^T Q R from the basis's moments of the wind's profile
-        density, factor, C = parts
-        Q = pr.moments(0.5 * aero.air_density * density * wq)
-        return _real_system(case, co, Lam, J, pr, pr.Ginv_r @ (factor * np.einsum("ab,abkl->kl", C, Q)), norms)
+    M = None if parts is None else pr.moments(0.5 * aero.air_density * parts[0] * wq)
+    if M is not None:  # (H6d): R^T Q R from the basis's moments of the wind's profile
+        _, factor, C = parts
+        return _real_system(case, co, Lam, J, pr, pr.Ginv_r @ (factor * np.einsum("ab,abkl->kl", C, M)), norms)
     W = _aero_weights(aero, z, wq)
     if real and W.dtype.kind == "f":
         n = co.size
