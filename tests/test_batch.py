@@ -90,8 +90,7 @@ def test_the_real_assembly_is_the_complex_assembly(monkeypatch, method):
     real = assemble(p, "full", basis=basis)
     other_yaw = assemble(with_yaw(p, 60.0), "full", basis=basis)
     assert real._real_form is not None and other_yaw.coords is not real.coords
-    moments = list(_projection(basis, ())._moments.values())
-    assert len(moments) == 1 and moments[0] is not None  # (H6d): the second yaw from the basis's moments
+    assert len(_projection(basis, ())._moments) == 1  # (H6d): both yaws from the basis's one set of moments
     assert basis.g is g_before and np.array_equal(basis.eigenvalue, lam_before)
     monkeypatch.setattr(gb, "REAL_FORM", False)
     plain = assemble(p, "full", basis=basis)

@@ -313,24 +313,21 @@ class _Projection:
         self._moments: dict = {}
         self._real(co)
 
-    def moments(self, density: np.ndarray) -> np.ndarray | None:
+    def moments(self, density: np.ndarray) -> np.ndarray:
         r""":math:`M_{ab} = R_a^T \operatorname{diag}(d) R_b` of the real shapes' planes a, b for the
-        quadrature weights d (docs/theory.md (H6d)), shape (2, 2, n, n), from the second system
-        with these d on (None at the first: the product over the nodes is then cheaper); kept for
-        the last few d (a bridge stay's yaws share one)."""
+        quadrature weights d (docs/theory.md (H6d)), shape (2, 2, n, n); kept for the last few d
+        (a bridge stay's yaws share one). Always this way for constant coefficients, so that a
+        system's numbers do not depend on which systems were assembled before it."""
         key = density.tobytes()
-        hit = self._moments.get(key, False)
-        if hit is False:  # first sighting: remembered, not formed
-            if len(self._moments) >= 4:
-                self._moments.pop(next(iter(self._moments)))
-            self._moments[key] = None
-            return None
+        hit = self._moments.get(key)
         if hit is None:
             R3 = self.R.reshape(-1, 2, self.R.shape[1])
             DR = R3 * density[:, None, None]
             m00, m01, m11 = R3[:, 0].T @ DR[:, 0], R3[:, 0].T @ DR[:, 1], R3[:, 1].T @ DR[:, 1]
             hit = np.stack([np.stack([m00, m01]), np.stack([m01.T, m11])])  # M_10 = M_01^T
             hit.flags.writeable = False
+            if len(self._moments) >= 4:
+                self._moments.pop(next(iter(self._moments)))
             self._moments[key] = hit
         return hit
 
