@@ -315,7 +315,7 @@ class _Projection:
 
     def moments(self, density: np.ndarray) -> np.ndarray:
         r""":math:`M_{ab} = R_a^T \operatorname{diag}(d) R_b` of the real shapes' planes a, b for the
-        quadrature weights d (docs/theory.md (H6d)), shape (2, 2, n, n); kept for the last few d
+        quadrature weights d (docs/theory.md (H6d)), shape (2, 2, n, n); kept for the last two d
         (a bridge stay's yaws share one). Always this way for constant coefficients, so that a
         system's numbers do not depend on which systems were assembled before it."""
         key = density.tobytes()
@@ -326,8 +326,8 @@ class _Projection:
             m00, m01, m11 = R3[:, 0].T @ DR[:, 0], R3[:, 0].T @ DR[:, 1], R3[:, 1].T @ DR[:, 1]
             hit = np.stack([np.stack([m00, m01]), np.stack([m01.T, m11])])  # M_10 = M_01^T
             hit.flags.writeable = False
-            if len(self._moments) >= 4:
-                self._moments.pop(next(iter(self._moments)))
+            if len(self._moments) >= 2:
+                self._moments.pop(next(iter(self._moments), None), None)  # (safe if another thread evicted first)
             self._moments[key] = hit
         return hit
 
