@@ -90,15 +90,56 @@ def test_the_real_assembly_is_the_complex_assembly(monkeypatch, method):
     real = assemble(p, "full", basis=basis)
     other_yaw = assemble(with_yaw(p, 60.0), "full", basis=basis)
     assert real._real_form is not None and other_yaw.coords is not real.coords
+    assert len(_projection(basis, ())._moments) == 1  # (H6d): both yaws from the basis's one set of moments
     assert basis.g is g_before and np.array_equal(basis.eigenvalue, lam_before)
     monkeypatch.setattr(gb, "REAL_FORM", False)
     plain = assemble(p, "full", basis=basis)
     assert not hasattr(plain, "_real_form")
+    plain_yaw = assemble(with_yaw(p, 60.0), "full", basis=basis)
     for name in ("A", "B", "Phi_hat"):
-        x, y = getattr(real, name), getattr(plain, name)
-        assert (x is None) == (y is None)
-        if y is not None:
-            assert np.abs(x - y).max() <= 1e-13 * max(np.abs(y).max(), 1e-300), name
+        for r, c in ((real, plain), (other_yaw, plain_yaw)):  # the product over the nodes; (H6d)
+            x, y = getattr(r, name), getattr(c, name)
+            assert (x is None) == (y is None)
+            if y is not None:
+                assert np.abs(x - y).max() <= 1e-13 * max(np.abs(y).max(), 1e-300), name
     # what no wind changes is kept per basis (and quadrature), never shared with another basis
     assert _projection(basis, ()) is _projection(basis, ())
     assert _projection(basis, ()) is not _projection(case_basis(p, "full", p.analysis.n_modes), ())
+
+
+@pytest.mark.parametrize("method", ["exact", "asymptotic"])
+def test_the_real_hopf_newton_is_the_complex_newton(monkeypatch, method):
+    """(H6c): the Hopf Newton in the real coordinates, one complex bordered solve of size n + 1 a
+    step (derivative form with exact modes, velocity form with asymptotic ones), converges where
+    the 2n + 2 real step of the complex pencil (H2') does, in as many steps, to the same U,
+    omega and v (to rounding)."""
+    import gallopkit.galloping.hopf as gh
+
+    p = gallopkit.load_params(PAPER, [f"analysis.modal_method={method}"])
+    sysm = assemble(p, "full")
+    U0 = 1.03 * gallopkit.critical_wind_speed(p, "full").speed
+    lam, V = gb.eig_of(sysm, U0)
+    j = int(np.argmin(np.where(lam.imag > 0, np.abs(lam.real), np.inf)))  # the branch nearest a crossing
+    args = (sysm, U0, float(lam[j].imag), V[:, j], (0.8 * U0, 1.2 * U0))
+    ask = gh.hopf_steps(*args).send(None)
+    assert ask[1].shape == (sysm.size + 1, sysm.size + 1) and ask[2].shape == (sysm.size + 1, 2)  # (H6c) taken
+    real, k_real = gh.hopf_point(*args)
+    monkeypatch.setattr(gb, "REAL_FORM", False)
+    plain, k_plain = gh.hopf_point(*args)
+    assert real is not None and plain is not None and k_real == k_plain
+    assert real.speed == pytest.approx(plain.speed, rel=1e-13)
+    assert real.frequency == pytest.approx(plain.frequency, rel=1e-13)
+    assert np.abs(real.vector - plain.vector).max() <= 1e-12 * np.abs(plain.vector).max()
+
+
+def test_a_nested_single_blas_thread_takes_no_second_limit(monkeypatch):
+    """An inner call made while the limit is held runs as it is: one limit for the outer call."""
+    import gallopkit._blas as blas
+
+    taken = []
+    real_limit = blas._limit
+    monkeypatch.setattr(blas, "_limit", lambda: taken.append(1) or real_limit())
+    inner = blas.single_blas_thread(lambda: len(taken))
+    outer = blas.single_blas_thread(lambda: (inner(), inner()))
+    assert outer() == (1, 1) and len(taken) == 1
+    assert inner() == 2  # outside: the limit is taken again

@@ -208,9 +208,24 @@ class AerodynamicModel:
                 C = damping_coefficient_matrix(co["drag"], co["lift"], co["drag_slope"], co["lift_slope"],
                                                g.flow_angle)
             return {"profile": profile, "width": width, "C": C}
+        if t is None and self.along is None:  # constants: C is one 2x2 matrix, the same at every z
+            k = self.constants
+            C = np.empty(np.shape(profile) + (2, 2))
+            C[...] = damping_coefficient_matrix(k["drag"], k["lift"], k["drag_slope"], k["lift_slope"], g.flow_angle)
+            return {"profile": profile, "width": np.full(np.shape(profile), self.width), "C": C}
         co = self.coefficients(z)
         C = damping_coefficient_matrix(co["drag"], co["lift"], co["drag_slope"], co["lift_slope"], g.flow_angle)
         return {"profile": profile, "width": co["width"], "C": C}
+
+    def separable(self, z) -> tuple[np.ndarray, float, np.ndarray] | None:
+        r"""For constant coefficients, :meth:`flow` apart: (:math:`\chi_U(z)\,b`, :math:`\sin\Phi`,
+        the 2x2 C of every z), profile times width being their product, the first the same for
+        every wind direction; None where C varies along the cable or with the speed (a table)."""
+        if self.table is not None or self.along is not None:
+            return None
+        g, k = self.geometry, self.constants
+        C = damping_coefficient_matrix(k["drag"], k["lift"], k["drag_slope"], k["lift_slope"], g.flow_angle)
+        return self.profile.shape(z) * self.width, float(g.normal_fraction), C
 
     def damping_density(self, z, wind_speed: float | None = None) -> np.ndarray:
         r""":math:`\tfrac12\rho\chi_U\sin\Phi\,b\,\mathbf C` per unit reference wind speed at z [m],

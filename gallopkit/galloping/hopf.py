@@ -7,7 +7,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from gallopkit.galloping.batch import run_steps
+from gallopkit.galloping.batch import _transform, run_steps
 from gallopkit.galloping.system import GallopingSystem
 
 __all__ = ["HopfPoint", "hopf_point", "hopf_steps", "HOPF_TOL", "HOPF_MAX_ITER", "HOPF_GROWTH_TOL"]
@@ -79,6 +79,9 @@ def hopf_steps(system: GallopingSystem, speed: float, frequency: float, vector: 
     n = system.size
     v = np.asarray(vector, complex).copy()
     c = v / np.vdot(v, v)  # c^H v0 = 1
+    R = _transform(system) if system.linear else None
+    if R is not None:  # the pencil in the system's real coordinates (docs/theory.md (H6c))
+        return (yield from _real_steps(R, float(speed), float(frequency), v, c, bounds, tol, max_iter))
     U, om = float(speed), float(frequency)
     K = np.zeros((2 * n + 2, 2 * n + 2))
     # the border rows [c^H, 0, 0] (real form) are the same at every step
@@ -126,4 +129,65 @@ def hopf_steps(system: GallopingSystem, speed: float, frequency: float, vector: 
             return None, it
         if abs(d[2 * n]) <= tol * U:
             return HopfPoint(U, om, v, it), it
+    return None, max_iter
+
+
+def _real_steps(R, U: float, om: float, v: np.ndarray, c: np.ndarray, bounds, tol: float, max_iter: int):
+    r"""(H2') in the real coordinates of a system's real form R (docs/theory.md (H6c)): with
+    w = x + iy = T^H v and the border b = T^H c, the pencil is :math:`M_r - i\omega N_r` with the
+    real :math:`M_r = J_r + U A_r`, :math:`N_r = I + U B_r`, and the real step of (H2') is one
+    complex bordered solve of size n + 1 with two right-hand sides, U and omega kept real by
+    (H6c); the converged vector is T w."""
+    lo, hi = bounds
+    n = R.J.shape[0]
+    T = R.T
+    w = (v.conj() @ T).conj()  # T^H v
+    b = (c.conj() @ T).conj()  # b^H w = c^H v
+    xy = np.empty((n, 2))  # [x, y]
+    xy[:, 0], xy[:, 1] = w.real, w.imag
+    C = np.zeros((n + 1, n + 1), complex)
+    C[n, :n] = b.conj()
+    Cr, Ci = C.real[:n, :n], C.imag[:n, :n]  # views: the pencil's real and imaginary parts
+    diag = np.arange(n)
+    rhs = np.zeros((n + 1, 2), complex)
+    for it in range(1, max_iter + 1):
+        Mr = R.J if R.A is None else R.J + U * R.A
+        Cr[...] = Mr
+        if R.B is None:
+            Ci[diag, diag] = -om  # -w N_r = -w I (the rest stays 0)
+            Nxy = xy
+        else:
+            bxy = R.B @ xy
+            np.multiply(R.B, -om * U, out=Ci)
+            Ci[diag, diag] -= om
+            Nxy = xy + U * bxy
+        # dF/dU = (A_r - i w B_r) w
+        gxy = np.zeros((n, 2)) if R.A is None else R.A @ xy
+        if R.B is not None:
+            gxy[:, 0] += om * bxy[:, 1]
+            gxy[:, 1] -= om * bxy[:, 0]
+        C[:n, n].real, C[:n, n].imag = gxy[:, 0], gxy[:, 1]
+        Mxy = Mr @ xy
+        r2 = np.vdot(b, xy[:, 0] + 1j * xy[:, 1]) - 1.0
+        # right-hand sides: -[F; b^H w - 1] and [dF/dw; 0], dF/dw = -i N_r w = N_r y - i N_r x
+        rhs[:n, 0].real, rhs[:n, 0].imag = -(Mxy[:, 0] + om * Nxy[:, 1]), -(Mxy[:, 1] - om * Nxy[:, 0])
+        rhs[n, 0] = -r2
+        rhs[:n, 1].real, rhs[:n, 1].imag = Nxy[:, 1], -Nxy[:, 0]
+        sol = yield ("solve", C, rhs)
+        if sol is None or not np.isfinite(sol).all() or sol[n, 1].imag == 0.0:
+            return None, it
+        # (H6c): C [p, a] = rhs_1 and C [q, e] = rhs_2; the real dw keeps dU = a - dw e real
+        dom = sol[n, 0].imag / sol[n, 1].imag
+        dU = sol[n, 0].real - dom * sol[n, 1].real
+        dw = sol[:n, 0] - dom * sol[:n, 1]
+        if not (np.isfinite(dom) and np.isfinite(dU)):
+            return None, it
+        xy[:, 0] += dw.real
+        xy[:, 1] += dw.imag
+        U += dU
+        om += dom
+        if not lo <= U <= hi:  # (H3): the iterate left the bracket
+            return None, it
+        if abs(dU) <= tol * U:
+            return HopfPoint(U, om, T @ (xy[:, 0] + 1j * xy[:, 1]), it), it
     return None, max_iter
