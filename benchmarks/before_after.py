@@ -34,12 +34,17 @@ def _run(tree: Path, figure: str, tmp: Path) -> dict:
     if figure == "bridge":
         out = tmp / "bridge.nc"
         t0 = time.perf_counter()
-        done = subprocess.run([sys.executable, "-m", "gallopkit", "bridge", "params/bridges/example_fan.yaml",
-                               "--workers", "2", "--no-progress", "-o", str(out)], cwd=ROOT, env=env,
+        # run from the tree measured: ``python -m`` puts the working folder first on the path
+        done = subprocess.run([sys.executable, "-m", "gallopkit", "bridge", str(ROOT / "params" / "bridges" / "example_fan.yaml"),
+                               "--workers", "2", "--no-progress", "-o", str(out)], cwd=tree, env=env,
                               capture_output=True, text=True)
         wall = time.perf_counter() - t0
         if done.returncode != 0:
             raise RuntimeError(f"bridge on {tree} exited {done.returncode}: {done.stderr.strip()[-300:]}")
+        check = subprocess.run([sys.executable, "-c", "import gallopkit; print(gallopkit.__file__)"], cwd=tree,
+                               env=env, capture_output=True, text=True).stdout.strip()
+        if Path(check).resolve().parents[1] != tree.resolve():
+            raise RuntimeError(f"bridge: the command imported {check}, not the tree {tree}")
         out.unlink(missing_ok=True)
         return {"wall_s": wall}
     done = subprocess.run([sys.executable, str(ROOT / "benchmarks" / "issue24_probe.py"), figure], cwd=ROOT,
