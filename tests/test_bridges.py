@@ -526,3 +526,27 @@ def test_identical_stays_are_computed_once_with_the_bytes_of_each(tmp_path, monk
     ds = run_bridge(b, workers=0)
     assert calls == ["C", "D", "C2"] and list(ds.status.values) == [1, 0, 0]
     np.testing.assert_array_equal(ds.critical_wind_speed.isel(cable=1).values, alone["critical_wind_speed"][0])
+
+
+def test_stays_differing_only_in_their_own_damper_are_not_twins(tmp_path):
+    """twin_groups: a stay's own damper is its position and its coefficient; rows that differ
+    in only one of them are each computed (the rule of gallopkit.scaleout.bridges.run's module
+    docstring), the same numbers written otherwise (60000 and 6e4) are twins."""
+    from gallopkit.scaleout.bridges import run
+
+    cables = (TWIN_CABLES + "E,70.0,1.8e6,45.0,0.16,60.0,10.0,0.03,50000\n"
+              "F,70.0,1.8e6,45.0,0.16,60.0,10.0,0.04,60000\nG,70.0,1.8e6,45.0,0.16,60.0,10.0,0.03,6e4\n")
+    b = load_bridge(write_bridge(tmp_path, cables=cables))
+    assert run.twin_groups(b, range(6)) == {0: [1], 2: [5], 3: [], 4: []}
+
+
+def test_a_stay_with_a_failed_sample_is_not_copied_to_its_twins():
+    """_copyable: a stay's arrays go to its twins only when neither it nor any of its samples
+    failed (a failure's reason may name the stay); a state not computed for want of a damper
+    is no failure (the rule of gallopkit.scaleout.bridges.run's module docstring)."""
+    from gallopkit.scaleout.bridges import run
+
+    skipped = "not computed: no damper at the allowed position meets the design"  # (fragility.stay_fragility)
+    assert run._copyable({"status": 0, "sample_failure_reason": np.array(["", skipped])})
+    assert not run._copyable({"status": 0, "sample_failure_reason": np.array(["", "ValueError: stay C (test)"])})
+    assert not run._copyable({"status": 1})

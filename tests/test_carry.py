@@ -78,5 +78,7 @@ def test_string_modes_are_shared_inside_a_carry():
     with carry_roots():
         first, again = gm.string_modes(*args), gm.string_modes(*args)
         other = gm.string_modes(100.0, 1e6, 60.0, 12, "x", 0.001)
+        across = gm.string_modes(100.0, 1e6, 60.0, 10, "y", 0.001)  # the other plane: its own modes
     assert again is first and other is not first and other.n_modes == 12
+    assert across.plane == "y" and first.plane == "x"
     assert np.array_equal(first.eigenvalue, alone.eigenvalue)
