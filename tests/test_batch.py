@@ -72,6 +72,8 @@ def test_the_real_form_solve_is_the_complex_solve(overrides):
     sl = sysm.slopes(U, lam, V)
     sl_c = sysm.slopes(U, lam, V.copy())  # another array: no kept diagonal, the complex solves
     assert np.abs(sl - sl_c).max() <= 1e-9 * np.abs(sl_c).max()
+    # the kept diagonal answers its own speed only: at another, the complex formula on V
+    assert np.array_equal(sysm.slopes(1.1 * U, lam, V), sysm.slopes(1.1 * U, lam, V.copy()))
     assert gb.real_form(assemble(p, "1.i")) is None  # the x conjugates are dropped
 
 
@@ -143,3 +145,35 @@ def test_a_nested_single_blas_thread_takes_no_second_limit(monkeypatch):
     outer = blas.single_blas_thread(lambda: (inner(), inner()))
     assert outer() == (1, 1) and len(taken) == 1
     assert inner() == 2  # outside: the limit is taken again
+
+
+def test_a_basis_projection_is_kept_per_quadrature_and_its_moments_per_profile():
+    """(H6d) what assemble_system keeps of a basis: another set of aerodynamic stations is
+    another quadrature (another projection); the moments of each weight profile d are their
+    own, each the definition M_ab = sum_z R_a(z) d(z) R_b(z)^T of docs/theory.md (H6d)."""
+    from gallopkit.galloping.system import _projection
+    from gallopkit.structure.bases import case_basis
+
+    p = gallopkit.load_params(PAPER)
+    basis = case_basis(p, "full", p.analysis.n_modes)
+    pr, split = _projection(basis, ()), _projection(basis, (0.3,))
+    assert split is not pr and split.z.size > pr.z.size  # the quadrature split at z/L = 0.3
+    R3 = pr.R.reshape(-1, 2, basis.size)
+    rng = np.random.default_rng(7)
+    for d in (rng.random(pr.z.size), rng.random(pr.z.size)):
+        want = np.einsum("zak,z,zbl->abkl", R3, d, R3)
+        assert np.abs(pr.moments(d) - want).max() <= 1e-13 * np.abs(want).max()
+
+
+def test_the_conjugate_pairing_is_kept_per_mode_numbers(monkeypatch):
+    """conjugate_permutation pairs a coordinate with the conjugate of the same plane and mode
+    number (its definition); two bases with the same eigenvalues and planes but other mode
+    numbers are paired each their own way (the memo is keyed by all three)."""
+    from types import SimpleNamespace
+
+    monkeypatch.setattr(gb, "_PAIRS", {})
+    lam, plane = np.array([1j, -1j, 1j, -1j]), np.array(["x"] * 4)
+    first = gb.conjugate_permutation(SimpleNamespace(plane=plane, n=np.array([1, 1, 2, 2])), lam)
+    other = gb.conjugate_permutation(SimpleNamespace(plane=plane, n=np.array([1, 2, 2, 1])), lam)
+    assert list(first) == [1, 0, 3, 2] and list(other) == [3, 2, 1, 0]
+
