@@ -177,3 +177,26 @@ def test_the_conjugate_pairing_is_kept_per_mode_numbers(monkeypatch):
     other = gb.conjugate_permutation(SimpleNamespace(plane=plane, n=np.array([1, 2, 2, 1])), lam)
     assert list(first) == [1, 0, 3, 2] and list(other) == [3, 2, 1, 0]
 
+
+class _EvictedElsewhere(dict):
+    """A full memo whose oldest entry another thread has just evicted (an in-process cluster)."""
+
+    def __iter__(self):
+        return iter(["evicted by another thread"])
+
+
+def test_the_basis_memos_evict_safely_when_another_thread_evicted_first(monkeypatch):
+    """The pairing and projection memos (module-level, shared by an in-process cluster's
+    threads) evict their oldest entry without a KeyError when another thread took it first."""
+    from types import SimpleNamespace
+
+    import gallopkit.galloping.system as gsys
+    from gallopkit.structure.bases import case_basis
+
+    monkeypatch.setattr(gb, "_PAIRS", _EvictedElsewhere({k: None for k in range(gb._PAIRS_KEPT)}))
+    co = SimpleNamespace(plane=np.array(["x", "x"]), n=np.array([1, 1]))
+    assert list(gb.conjugate_permutation(co, np.array([1j, -1j]))) == [1, 0]
+    p = gallopkit.load_params(PAPER)
+    basis = case_basis(p, "full", p.analysis.n_modes)
+    monkeypatch.setattr(gsys, "_PROJECTIONS", _EvictedElsewhere({k: None for k in range(gsys._PROJECTIONS_KEPT)}))
+    assert gsys._projection(basis, ()).T is not None

@@ -110,7 +110,7 @@ def conjugate_permutation(co, lam):
     if not (d[np.arange(n), p] <= 1e-12).all() or not np.array_equal(p[p], np.arange(n)):
         p = None
     if len(_PAIRS) >= _PAIRS_KEPT:
-        _PAIRS.pop(next(iter(_PAIRS)))
+        _PAIRS.pop(next(iter(_PAIRS), None), None)  # (safe if another thread evicted first)
     _PAIRS[key] = p
     return p
 

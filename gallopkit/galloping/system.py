@@ -390,7 +390,7 @@ def _projection(co: ModalBasis, stations) -> _Projection:
         return hit[1]
     proj = _Projection(co, stations)
     if len(_PROJECTIONS) >= _PROJECTIONS_KEPT:
-        _PROJECTIONS.pop(next(iter(_PROJECTIONS)))
+        _PROJECTIONS.pop(next(iter(_PROJECTIONS), None), None)  # (safe if another thread evicted first)
     _PROJECTIONS[key] = (weakref.ref(co), proj)
     return proj
 
