@@ -354,6 +354,26 @@ def test_sin_ratio_one_exponential_matches_the_sines():
     w1 = w2 * rng.uniform(0.0, 1.0, (50, 1))  # a station between the end (0) and the damper (w2)
     exact = np.sin(w1) / np.sin(w2)
     assert np.abs(_sin_ratio(w1, w2) - exact).max() < 1e-12 * np.abs(exact).max()
-    far = np.array([2.0 + 1j * (_SIN_RATIO_FAR + 50.0)])
+    # beyond _SIN_RATIO_FAR, and beyond Im w = 745 where e^{iw} underflows to zero
+    far = np.array([2.0 + 1j * (_SIN_RATIO_FAR + 50.0), 2.0 + 1000.0j])
     got = _sin_ratio(0.5 * far, far)  # sin(w/2)/sin(w) ~ e^{-i w/2}: |.| = e^{-Im w/2}
-    assert np.isfinite(got).all() and np.isclose(abs(got[0]), np.exp(-0.5 * far.imag[0]), rtol=1e-12, atol=0.0)
+    assert np.isfinite(got).all() and np.allclose(abs(got), np.exp(-0.5 * far.imag), rtol=1e-12, atol=0.0)
+
+
+def test_a_frames_gram_is_of_the_shapes_it_is_given():
+    """PlaneFrame.gram of shapes evaluated before the frame's last ones is of those shapes (the
+    kept scalar shapes answer only the very array they belong to): the Gram matrix each gives
+    when it is the last, whatever the frame evaluated in between."""
+    from gallopkit.cable.basis import PlaneFrame
+    from gallopkit.cable.modes import string_modes
+    from gallopkit.cable.shapes import quadrature
+
+    def frame():
+        return PlaneFrame(string_modes(100.0, 1e6, 60.0, 4, "x"))
+
+    (z1, w1), (z2, _) = (quadrature([], k) for k in (6, 9))
+    f = frame()
+    first = f.vector_shape(100.0 * z1)
+    f.vector_shape(100.0 * z2)
+    fresh = frame()
+    np.testing.assert_array_equal(f.gram(100.0 * w1, first), fresh.gram(100.0 * w1, fresh.vector_shape(100.0 * z1)))
