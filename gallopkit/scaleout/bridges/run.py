@@ -14,8 +14,8 @@ computation raises is recorded (``status`` 1, ``failure_reason``) and the others
 Stays whose inputs are identical (the mirrored stays of a symmetric bridge: the same cable row
 and the same own damper, the other sections being shared) are computed once
 (:func:`twin_groups`): a stay's arrays depend on nothing else, so its twins take a copy of them,
-the same bytes as computing each. A stay that failed is not copied: each twin is then computed
-on its own (a failure's reason may name its stay).
+the same bytes as computing each. A stay that failed, or one of whose samples failed, is not
+copied: each twin is then computed on its own (a failure's reason may name its stay).
 """
 from __future__ import annotations
 
