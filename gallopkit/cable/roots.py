@@ -28,6 +28,8 @@ from typing import Protocol
 
 import numpy as np
 
+from gallopkit._memo import remember
+
 __all__ = ["RootFindingError", "Carry", "CARRY_MOVE", "CARRY_MEMORY", "Characteristic", "Path", "Arc", "BranchArcs", "UNIT_PATH", "Stepping", "newton",
            "continuation", "winding", "count", "inside", "fill", "distinct"]
 
@@ -54,9 +56,7 @@ class Carry:
     @staticmethod
     def remember(store: dict, key, value) -> None:
         """Keep `value` under `key` in `store`, the oldest entry dropped beyond :data:`CARRY_MEMORY`."""
-        if key not in store and len(store) >= CARRY_MEMORY:
-            store.pop(next(iter(store)))
-        store[key] = value
+        remember(store, key, value, CARRY_MEMORY)
 
 
 _EPS8 = 8 * np.finfo(float).eps

@@ -24,6 +24,8 @@ from collections.abc import Iterable
 
 import numpy as np
 
+from gallopkit._memo import recall
+
 __all__ = ["run_steps", "real_form", "eig_of"]
 
 #: A stack holds at most this many matrices (bounded memory for a large batch).
@@ -100,18 +102,17 @@ def conjugate_permutation(co, lam):
     """The permutation p that swaps each coordinate with its conjugate (same plane and mode
     number, eigenvalue conjugate to 1e-12 of the largest), or None; basis-only, kept."""
     key = (lam.tobytes(), np.asarray(co.plane).tobytes(), np.asarray(co.n).tobytes())
-    if key in _PAIRS:
-        return _PAIRS[key]
+    return recall(_PAIRS, key, lambda: _permutation(co, lam), _PAIRS_KEPT)
+
+
+def _permutation(co, lam):
     scale = float(np.abs(lam).max()) or 1.0
     d = np.abs(lam[:, None] - np.conj(lam)[None, :]) / scale
     d[(co.plane[:, None] != co.plane[None, :]) | (co.n[:, None] != co.n[None, :])] = np.inf
     p = np.argmin(d, axis=1)
     n = lam.size
     if not (d[np.arange(n), p] <= 1e-12).all() or not np.array_equal(p[p], np.arange(n)):
-        p = None
-    if len(_PAIRS) >= _PAIRS_KEPT:
-        _PAIRS.pop(next(iter(_PAIRS), None), None)  # (safe if another thread evicted first)
-    _PAIRS[key] = p
+        return None
     return p
 
 

@@ -12,6 +12,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from gallopkit._memo import recall
 from gallopkit.galloping.batch import run_steps
 from gallopkit.galloping.onset import Onset
 from gallopkit.galloping.results import CriticalSpeed, UnstableAtStart
@@ -173,12 +174,7 @@ def _key(x: np.ndarray) -> tuple:
 
 def _memo(cache: dict, key, compute):
     """cache[key], computed by `compute()` the first time; the oldest entry goes beyond _MEMO_SIZE."""
-    hit = cache.get(key)
-    if hit is None:
-        hit = cache[key] = compute()
-        if len(cache) > _MEMO_SIZE:
-            cache.pop(next(iter(cache)), None)  # (another thread may have taken it first)
-    return hit
+    return recall(cache, key, compute, _MEMO_SIZE)
 
 
 def _numbering(sysm: GallopingSystem, band: int | None):

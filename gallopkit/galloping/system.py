@@ -19,12 +19,14 @@ the plain (unconjugated) product of shapes. With :math:`U(z) = U_e\chi(z)` (Eq. 
 from __future__ import annotations
 
 import copy
+import weakref
 from collections.abc import Callable
 from dataclasses import dataclass, field
 
 import numpy as np
 
 from gallopkit._blas import single_blas_thread
+from gallopkit._memo import recall, remember
 from gallopkit.aerodynamics.model import Aerodynamics, aerodynamic_model
 from gallopkit.cable.basis import ModalBasis
 from gallopkit.parameters.schema import Params
@@ -318,18 +320,15 @@ class _Projection:
         quadrature weights d (docs/theory.md (H6d)), shape (2, 2, n, n); kept for the last two d
         (a bridge stay's yaws share one). Always this way for constant coefficients, so that a
         system's numbers do not depend on which systems were assembled before it."""
-        key = density.tobytes()
-        hit = self._moments.get(key)
-        if hit is None:
-            R3 = self.R.reshape(-1, 2, self.R.shape[1])
-            DR = R3 * density[:, None, None]
-            m00, m01, m11 = R3[:, 0].T @ DR[:, 0], R3[:, 0].T @ DR[:, 1], R3[:, 1].T @ DR[:, 1]
-            hit = np.stack([np.stack([m00, m01]), np.stack([m01.T, m11])])  # M_10 = M_01^T
-            hit.flags.writeable = False
-            if len(self._moments) >= 2:
-                self._moments.pop(next(iter(self._moments), None), None)  # (safe if another thread evicted first)
-            self._moments[key] = hit
-        return hit
+        return recall(self._moments, density.tobytes(), lambda: self._moments_of(density), 2)
+
+    def _moments_of(self, density: np.ndarray) -> np.ndarray:
+        R3 = self.R.reshape(-1, 2, self.R.shape[1])
+        DR = R3 * density[:, None, None]
+        m00, m01, m11 = R3[:, 0].T @ DR[:, 0], R3[:, 0].T @ DR[:, 1], R3[:, 1].T @ DR[:, 1]
+        M = np.stack([np.stack([m00, m01]), np.stack([m01.T, m11])])  # M_10 = M_01^T
+        M.flags.writeable = False
+        return M
 
     def _real(self, co: ModalBasis):
         from gallopkit.galloping.batch import CONJUGATE_RTOL, conjugate_permutation, pairing_columns, pairing_transform
@@ -382,16 +381,12 @@ _PROJECTIONS_KEPT = 16
 
 
 def _projection(co: ModalBasis, stations) -> _Projection:
-    import weakref
-
     key = (id(co), np.asarray(stations, float).tobytes())
     hit = _PROJECTIONS.get(key)
     if hit is not None and hit[0]() is co:
         return hit[1]
     proj = _Projection(co, stations)
-    if len(_PROJECTIONS) >= _PROJECTIONS_KEPT:
-        _PROJECTIONS.pop(next(iter(_PROJECTIONS), None), None)  # (safe if another thread evicted first)
-    _PROJECTIONS[key] = (weakref.ref(co), proj)
+    remember(_PROJECTIONS, key, (weakref.ref(co), proj), _PROJECTIONS_KEPT)
     return proj
 
 
