@@ -121,7 +121,7 @@ def _cycles(graph: dict[str, set[str]]) -> list[list[str]]:
 #: The layers of the package, bottom first: a module imports only from its own layer and the
 #: layers below it (docs/architecture.md). A module belongs to the layer of its longest prefix.
 LAYERS = (
-    ("support", ("gallopkit._version", "gallopkit._blas", "gallopkit.references", "gallopkit.vocabulary")),
+    ("support", ("gallopkit._version", "gallopkit._blas", "gallopkit._memo", "gallopkit.references", "gallopkit.vocabulary")),
     ("cable", ("gallopkit.cable",)),
     ("parameters", ("gallopkit.parameters",)),
     ("files", ("gallopkit.files",)),
